@@ -1,0 +1,257 @@
+namespace ClumsyCore;
+
+/// <content>DoUntil: stop conditions polled every tick on their own thread.</content>
+public sealed partial class DriveTask
+{
+    /// <summary>The conditions polled this round (reused; grows only when conditions are added).</summary>
+    private ConditionEntry[] _pollBuffer = new ConditionEntry[4];
+
+    /// <summary>
+    /// Adds a stop condition, polled every tick independently of the movement: the task stops
+    /// (drives zeroed) when it yields true. A condition that ends without yielding true simply stops
+    /// being polled. Conditions are numbered 1, 2, … in registration order (after the largest id given so far).
+    /// </summary>
+    /// <param name="condition">The condition: yields false while the task may go on, true to stop it.</param>
+    /// <returns>The condition's id, which <see cref="stopped_reason"/> and <see cref="Wait()"/> report when it fires.</returns>
+    /// <exception cref="ArgumentNullException"><paramref name="condition"/> is null.</exception>
+    /// <exception cref="InvalidOperationException">The task is stopping or has ended.</exception>
+    public int DoUntil(IEnumerable<bool> condition) => AddCondition(condition, null);
+
+    /// <summary>Adds a stop condition with an id of the caller's choosing.</summary>
+    /// <param name="condition">The condition.</param>
+    /// <param name="id">A positive id not used by another condition of this task.</param>
+    /// <returns><paramref name="id"/>.</returns>
+    /// <exception cref="ArgumentOutOfRangeException"><paramref name="id"/> is zero or negative.</exception>
+    /// <exception cref="ArgumentException"><paramref name="id"/> is already used.</exception>
+    /// <exception cref="InvalidOperationException">The task is stopping or has ended.</exception>
+    public int DoUntil(IEnumerable<bool> condition, int id)
+    {
+        ArgumentOutOfRangeException.ThrowIfNegativeOrZero(id);
+        return AddCondition(condition, id);
+    }
+
+    private int AddCondition(IEnumerable<bool> condition, int? id)
+    {
+        ArgumentNullException.ThrowIfNull(condition);
+        ThrowIfNotRunning();
+        IEnumerator<bool> enumerator = condition.GetEnumerator()
+            ?? throw new InvalidOperationException($"DriveTask '{Name}': the condition's GetEnumerator() returned null.");
+        Exception? refusal = null;
+        bool startThread = false;
+        int assigned = 0;
+        lock (_lock)
+        {
+            if (_state != (int)DriveTaskState.Running)
+            {
+                refusal = NotRunningError();
+            }
+            else if (id is int wanted && _conditions.Exists(c => c.Id == wanted))
+            {
+                refusal = new ArgumentException($"DriveTask '{Name}' already has a condition with id {wanted}.", nameof(id));
+            }
+            else
+            {
+                assigned = id ?? _nextConditionId;
+                _nextConditionId = Math.Max(_nextConditionId, assigned + 1);
+                _conditions.Add(new ConditionEntry(assigned, enumerator));
+                if (_pollBuffer.Length < _conditions.Count)
+                {
+                    Array.Resize(ref _pollBuffer, _conditions.Count * 2);
+                }
+
+                if (_conditionThread is null)
+                {
+                    startThread = true;
+                    _pendingWorkers++;
+                    _conditionParticipant = _clock.AddParticipant(Name + ".conditions");
+                    _conditionThread = new Thread(ConditionMain, maxStackSize: 1024 * 1024)
+                    {
+                        IsBackground = true,
+                        Name = Name + ".conditions",
+                    };
+                }
+            }
+        }
+
+        if (refusal is not null)
+        {
+            enumerator.Dispose();
+            throw refusal;
+        }
+
+        if (startThread)
+        {
+            _conditionThread!.Start();
+        }
+        else
+        {
+            _conditionWake.Set();
+        }
+
+        return assigned;
+    }
+
+    private void ThrowIfNotRunning()
+    {
+        if (_state != (int)DriveTaskState.Running)
+        {
+            throw NotRunningError();
+        }
+    }
+
+    private InvalidOperationException NotRunningError() =>
+        new($"DriveTask '{Name}' is {State.ToString().ToLowerInvariant()} ({StopReason}); conditions can only be added while it runs.");
+
+    private void ConditionMain()
+    {
+        _conditionParticipant?.Attach();
+        t_current = this;
+        try
+        {
+            PollConditions();
+        }
+        catch (Exception ex)
+        {
+            TryStop(StopReason.Faulted, -1, ex, "the DriveTask engine failed polling conditions");
+        }
+        finally
+        {
+            DisposeConditions();
+            t_current = null;
+            WorkerDone();
+            _conditionParticipant?.Leave();
+        }
+    }
+
+    /// <summary>Polls every live condition once per tick slot until the task stops.</summary>
+    private void PollConditions()
+    {
+        long period = _periodNs;
+        long t0 = _t0;
+        long lastSlot = -1;
+        while (true)
+        {
+            _conditionWake.Reset();
+            int n;
+            lock (_lock)
+            {
+                if (_state != (int)DriveTaskState.Running)
+                {
+                    return;
+                }
+
+                n = 0;
+                foreach (ConditionEntry c in _conditions)
+                {
+                    if (!c.Ended)
+                    {
+                        _pollBuffer[n++] = c;
+                    }
+                }
+            }
+
+            if (n == 0)
+            {
+                _clock.Wait(_conditionWake);
+                continue;
+            }
+
+            long now = _clock.Timestamp;
+            long slot = Math.Max(lastSlot + 1, ((now - t0) + period - 1) / period);
+            if (_clock.WaitUntil(t0 + (slot * period), _conditionWake))
+            {
+                continue;
+            }
+
+            lastSlot = slot;
+            if (!PollRound(n))
+            {
+                return;
+            }
+        }
+    }
+
+    /// <summary>Polls the first <paramref name="n"/> buffered conditions; false once the task is stopping.</summary>
+    private bool PollRound(int n)
+    {
+        int fired = int.MaxValue;
+        for (int i = 0; i < n; i++)
+        {
+            ConditionEntry c = _pollBuffer[i];
+            _pollBuffer[i] = null!;
+            bool more;
+            try
+            {
+                more = c.Enumerator.MoveNext();
+            }
+            catch (Exception ex)
+            {
+                Array.Clear(_pollBuffer, i, n - i);
+                TryStop(StopReason.Faulted, -1, ex, $"condition {c.Id} threw");
+                return false;
+            }
+
+            if (!more)
+            {
+                c.Ended = true;
+            }
+            else if (c.Enumerator.Current && c.Id < fired)
+            {
+                fired = c.Id;
+            }
+        }
+
+        _stats.RecordConditionPoll();
+        if (fired != int.MaxValue)
+        {
+            TryStop(StopReason.ConditionFired, fired, null, $"condition {fired} fired");
+            return false;
+        }
+
+        return _state == (int)DriveTaskState.Running;
+    }
+
+    /// <summary>Disposes every condition exactly once, on the condition thread.</summary>
+    private void DisposeConditions()
+    {
+        ConditionEntry[] all;
+        lock (_lock)
+        {
+            all = _conditions.ToArray();
+        }
+
+        foreach (ConditionEntry c in all)
+        {
+            if (c.Disposed)
+            {
+                continue;
+            }
+
+            c.Disposed = true;
+            try
+            {
+                c.Enumerator.Dispose();
+            }
+            catch (Exception ex)
+            {
+                Escalate(ex, $"disposing condition {c.Id} threw");
+            }
+        }
+    }
+
+    /// <summary>One stop condition.</summary>
+    private sealed class ConditionEntry(int id, IEnumerator<bool> enumerator)
+    {
+        /// <summary>The id reported when it fires.</summary>
+        public int Id { get; } = id;
+
+        /// <summary>The condition's enumerator.</summary>
+        public IEnumerator<bool> Enumerator { get; } = enumerator;
+
+        /// <summary>Whether it ended without firing (no longer polled).</summary>
+        public bool Ended { get; set; }
+
+        /// <summary>Whether it has been disposed.</summary>
+        public bool Disposed { get; set; }
+    }
+}

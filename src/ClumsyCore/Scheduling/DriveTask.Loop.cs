@@ -1,0 +1,129 @@
+namespace ClumsyCore;
+
+/// <content>The loop thread: fixed-rate ticks of the movement on absolute deadlines.</content>
+public sealed partial class DriveTask
+{
+    /// <summary>At most one overrun log message per this many nanoseconds.</summary>
+    private const long OverrunLogIntervalNs = 1_000_000_000;
+
+    private void LoopMain()
+    {
+        _loopParticipant?.Attach();
+        t_current = this;
+        try
+        {
+            GrantedPriority granted = _clock.IsVirtual ? GrantedPriority.Virtual : ThreadTuning.Apply(_priorityAsked);
+            _stats.SetPriority(granted);
+            DriveTaskTelemetry.PriorityResult(_logger, Name, _priorityAsked, granted);
+            RunTicks();
+        }
+        catch (Exception ex)
+        {
+            TryStop(StopReason.Faulted, -1, ex, "the DriveTask engine failed");
+        }
+        finally
+        {
+            if (_state == (int)DriveTaskState.Running)
+            {
+                TryStop(StopReason.Faulted, -1, new InvalidOperationException($"DriveTask '{Name}': the loop ended without a stop."), "the loop ended without a stop");
+            }
+
+            DisposeMovement();
+            t_current = null;
+            WorkerDone();
+            _loopParticipant?.Leave();
+        }
+    }
+
+    /// <summary>Ticks until the movement ends, throws, or the task is stopped.</summary>
+    private void RunTicks()
+    {
+        IEnumerator<bool> movement = _movement!;
+        long period = _periodNs;
+        long t0 = _t0;
+        long k = 0;
+        while (true)
+        {
+            long deadline = t0 + (k * period);
+            if (_clock.WaitUntil(deadline, _interrupt) || _state != (int)DriveTaskState.Running)
+            {
+                return;
+            }
+
+            long start = _clock.Timestamp;
+            bool more;
+            try
+            {
+                more = movement.MoveNext();
+            }
+            catch (Exception ex)
+            {
+                _stats.RecordTick(k, start - deadline, _clock.Timestamp - start);
+                TryStop(StopReason.Faulted, -1, ex, $"the movement threw on tick {k}");
+                return;
+            }
+
+            long end = _clock.Timestamp;
+            Volatile.Write(ref _lastCycle, end);
+            _stats.RecordTick(k, start - deadline, end - start);
+            DriveTaskTelemetry.Ticks.Add(1);
+            if (k > 0 && DriveTaskTelemetry.Lateness.Enabled)
+            {
+                DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e3);
+            }
+
+            if (!more)
+            {
+                if (k == 0)
+                {
+                    DriveTaskTelemetry.NeverYielded(_logger, Name);
+                }
+
+                TryStop(StopReason.Completed, 0, null, "the movement ended");
+                return;
+            }
+
+            long next = k + 1;
+            long nextDeadline = t0 + (next * period);
+            if (end > nextDeadline)
+            {
+                // Overran: resume at the first slot at or after now, in phase; no catch-up burst.
+                long slot = ((end - t0) + period - 1) / period;
+                OnOverrun(k, end - nextDeadline, slot - next, end);
+                next = slot;
+            }
+
+            k = next;
+        }
+    }
+
+    private void OnOverrun(long tick, long overByNs, long missedSlots, long now)
+    {
+        _stats.RecordOverrun(missedSlots);
+        DriveTaskTelemetry.Overruns.Add(1);
+        _overrunCount++;
+        if (now - _lastOverrunLog >= OverrunLogIntervalNs || _lastOverrunLog == long.MinValue)
+        {
+            DriveTaskTelemetry.Overrun(_logger, Name, _periodNs / 1e6, tick, overByNs / 1e3, _overrunCount, _overrunsNotLogged);
+            _lastOverrunLog = now;
+            _overrunsNotLogged = 0;
+        }
+        else
+        {
+            _overrunsNotLogged++;
+        }
+    }
+
+    /// <summary>Disposes the movement's enumerator (runs its finally blocks) exactly once, on the loop thread.</summary>
+    private void DisposeMovement()
+    {
+        try
+        {
+            _movement?.Dispose();
+        }
+        catch (Exception ex)
+        {
+            Escalate(ex, "disposing the movement (its finally block) threw");
+        }
+    }
+}

@@ -1,0 +1,619 @@
+using System.Collections.Concurrent;
+using System.Runtime.ExceptionServices;
+using Microsoft.Extensions.Logging;
+using Microsoft.Extensions.Logging.Abstractions;
+
+namespace ClumsyCore;
+
+/// <summary>
+/// Runs a movement — an <see cref="IEnumerable{T}"/> of <see cref="bool"/> that yields once per
+/// control cycle — as a fixed-rate control loop on its own thread: <c>MoveNext()</c> is called at
+/// <c>t0, t0+P, t0+2P, …</c> (<c>P</c> = <see cref="Configuration.DriveTaskInterval"/>), with
+/// optional <see cref="DoUntil(IEnumerable{bool})"/> stop conditions polled every tick.
+/// </summary>
+/// <remarks>
+/// <para><b>How it ends.</b> The movement returning false ends it normally
+/// (<see cref="stopped_reason"/> 0, drives as the movement left them). A condition yielding true
+/// ends it with that condition's id; an exception in the movement or a condition with -1 and
+/// <see cref="Wait()"/> rethrows it; <see cref="stopToken"/>, the pilot's <c>DriveStop()</c> or its
+/// watchdog end it with -1 and <see cref="Wait()"/> throws <see cref="DriveStoppedException"/>.
+/// In all but the normal end the pilot zeroes every drive before anything else happens, and no
+/// later write of the task reaches a drive. Every iterator is disposed exactly once, on the thread
+/// that ran it, after its current <c>MoveNext()</c> returns; <see cref="Wait()"/> returns only
+/// after that.</para>
+/// <para><b>Threads.</b> The movement runs on a dedicated loop thread; conditions run on a second
+/// dedicated thread, so a slow condition cannot delay the movement's ticks and conditions keep
+/// being polled while the movement is blocked. Every public member may be called from any thread;
+/// <see cref="Wait()"/> from the task's own threads throws rather than deadlocking.
+/// <see cref="Statistics"/> can be read at any time, during and after the run.</para>
+/// <para><b>Clock.</b> The task runs on its pilot's clock (or <see cref="DriveTaskOptions.Clock"/>,
+/// by default <see cref="DriveClock.RealTime"/>). On a <see cref="VirtualClock"/> it runs as fast
+/// as the CPU allows and deterministically when driven from participating threads.</para>
+/// </remarks>
+public sealed partial class DriveTask
+{
+    /// <summary>The last task id handed out.</summary>
+    private static long s_lastId;
+
+    /// <summary>The DriveTask whose movement or conditions run on this thread.</summary>
+    [ThreadStatic]
+    private static DriveTask? t_current;
+
+    /// <summary>Enumerators being run now, to refuse running one enumerator in two tasks at once.</summary>
+    private static readonly ConcurrentDictionary<object, DriveTask> s_running = new(ReferenceEqualityComparer.Instance);
+
+    /// <summary>The logger factory's logger, cached.</summary>
+    private static ILogger s_logger = NullLogger.Instance;
+
+    /// <summary>Where DriveTasks log by default.</summary>
+    private static ILoggerFactory s_loggerFactory = NullLoggerFactory.Instance;
+
+    /// <summary>Guards the state below; never held while user code or a listener runs.</summary>
+    private readonly Lock _lock = new();
+
+    /// <summary>The clock the task runs on.</summary>
+    private readonly DriveClock _clock;
+
+    /// <summary>The tick period in nanoseconds.</summary>
+    private readonly long _periodNs;
+
+    /// <summary>The pilot to tell about starting, stopping and ending, if any.</summary>
+    private readonly IDriveTaskListener? _listener;
+
+    /// <summary>Where to log.</summary>
+    private readonly ILogger _logger;
+
+    /// <summary>The priority the loop thread asks for.</summary>
+    private readonly DriveThreadPriority _priorityAsked;
+
+    /// <summary>Set when the task starts stopping: wakes the loop thread.</summary>
+    private readonly ClockSignal _interrupt;
+
+    /// <summary>Set when a condition is added or the task starts stopping: wakes the condition thread.</summary>
+    private readonly ClockSignal _conditionWake;
+
+    /// <summary>Set when the task has ended.</summary>
+    private readonly ClockSignal _completed;
+
+    /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
+    private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
+
+    /// <summary>The tick statistics.</summary>
+    private readonly TickRecorder _stats;
+
+    /// <summary>The stop conditions, in registration order. Under <see cref="_lock"/>.</summary>
+    private readonly List<ConditionEntry> _conditions = [];
+
+    /// <summary>Exceptions that came after the one that decided the outcome. Under <see cref="_lock"/>.</summary>
+    private readonly List<Exception> _suppressed = [];
+
+    /// <summary>The movement's enumerator.</summary>
+    private IEnumerator<bool>? _movement;
+
+    /// <summary>The loop thread.</summary>
+    private Thread? _loopThread;
+
+    /// <summary>The loop thread's clock membership.</summary>
+    private ClockParticipant? _loopParticipant;
+
+    /// <summary>The condition thread, once a condition was added. Under <see cref="_lock"/>.</summary>
+    private Thread? _conditionThread;
+
+    /// <summary>The condition thread's clock membership.</summary>
+    private ClockParticipant? _conditionParticipant;
+
+    /// <summary>The timestamp of the first deadline.</summary>
+    private long _t0;
+
+    /// <summary>When the last control cycle (movement <c>MoveNext()</c>) completed; <c>t0</c> before the first.</summary>
+    private long _lastCycle;
+
+    /// <summary>The lifecycle state, as an int for volatile access.</summary>
+    private volatile int _state;
+
+    /// <summary>Why the task ended. Under <see cref="_lock"/>.</summary>
+    private StopReason _reason;
+
+    /// <summary>The seed's integer outcome. Under <see cref="_lock"/>.</summary>
+    private int _stoppedReason;
+
+    /// <summary>The exception that decided the outcome, if any. Under <see cref="_lock"/>.</summary>
+    private ExceptionDispatchInfo? _error;
+
+    /// <summary>What stopped the task, in words. Under <see cref="_lock"/>.</summary>
+    private string _detail = string.Empty;
+
+    /// <summary>Worker threads still running (loop, conditions). Under <see cref="_lock"/>.</summary>
+    private int _pendingWorkers;
+
+    /// <summary>The id the next automatically numbered condition gets. Under <see cref="_lock"/>.</summary>
+    private int _nextConditionId = 1;
+
+    /// <summary>Timestamp of the last overrun log message.</summary>
+    private long _lastOverrunLog = long.MinValue;
+
+    /// <summary>Overruns not logged since the last message.</summary>
+    private long _overrunsNotLogged;
+
+    /// <summary>Overruns in total, for log messages.</summary>
+    private long _overrunCount;
+
+    private DriveTask(DriveTaskOptions options, IDriveTaskListener? listener)
+    {
+        Id = Interlocked.Increment(ref s_lastId);
+        Name = options.Name ?? $"DriveTask#{Id}";
+        _listener = listener;
+        if (options.Clock is not null && listener is not null && !ReferenceEquals(options.Clock, listener.Clock))
+        {
+            throw new ArgumentException(
+                $"DriveTask '{Name}': the options name a clock other than the clock of the vehicle the movement drives; a task runs on its vehicle's clock.",
+                nameof(options));
+        }
+
+        _clock = options.Clock ?? listener?.Clock ?? DriveClock.RealTime;
+        TimeSpan interval = options.Interval ?? TimeSpan.FromMilliseconds(Configuration.conf.DriveTaskInterval);
+        if (interval < TimeSpan.FromMicroseconds(50) || interval > TimeSpan.FromSeconds(1))
+        {
+            throw new ArgumentOutOfRangeException(nameof(options), interval, $"DriveTask '{Name}': the interval must be between 50 µs and 1 s.");
+        }
+
+        _periodNs = DriveClock.ToNanoseconds(interval);
+        _logger = options.Logger ?? s_logger;
+        _priorityAsked = options.Priority;
+        _interrupt = _clock.CreateSignal();
+        _conditionWake = _clock.CreateSignal();
+        _completed = _clock.CreateSignal();
+        _stats = new TickRecorder(_periodNs);
+    }
+
+    /// <summary>Where DriveTasks log when <see cref="DriveTaskOptions.Logger"/> is not given. Default: nothing.</summary>
+    /// <exception cref="ArgumentNullException">Set to null.</exception>
+    public static ILoggerFactory LoggerFactory
+    {
+        get => s_loggerFactory;
+        set
+        {
+            ArgumentNullException.ThrowIfNull(value);
+            s_loggerFactory = value;
+            s_logger = value.CreateLogger("ClumsyCore.DriveTask");
+        }
+    }
+
+    /// <summary>The DriveTask whose movement or conditions run on the calling thread, or null.</summary>
+    public static DriveTask? Current => t_current;
+
+    /// <summary>The pilot an unbound movement drives (set by the pilot layer's default pilot).</summary>
+    internal static IDriveTaskListener? DefaultListener { get; set; }
+
+    /// <summary>A number unique in this process.</summary>
+    public long Id { get; }
+
+    /// <summary>The name used in logs, statistics and errors.</summary>
+    public string Name { get; }
+
+    /// <summary>The clock this task runs on.</summary>
+    public DriveClock Clock => _clock;
+
+    /// <summary>The tick period this task runs with (fixed when it starts).</summary>
+    public TimeSpan Interval => DriveClock.ToTimeSpan(_periodNs);
+
+    /// <summary>Where the task is in its life.</summary>
+    public DriveTaskState State => (DriveTaskState)_state;
+
+    /// <summary>Whether the task has ended: iterators disposed, <see cref="Wait()"/> returns at once.</summary>
+    public bool IsCompleted => _state == (int)DriveTaskState.Ended;
+
+    /// <summary>Why the task ended, or <see cref="StopReason.None"/> while it runs.</summary>
+    public StopReason StopReason
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _reason;
+            }
+        }
+    }
+
+    /// <summary>
+    /// The seed's outcome code: 0 for a normal end, the firing condition's id, or -1 for an
+    /// exception or an outside stop. 0 while the task still runs.
+    /// </summary>
+    public int stopped_reason
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _stoppedReason;
+            }
+        }
+    }
+
+    /// <summary>
+    /// True once the task is stopping or has ended. Setting it to true stops the task at once: the
+    /// drives are zeroed, the loop does not tick again, and <see cref="Wait()"/> throws
+    /// <see cref="DriveStoppedException"/>. Setting false does nothing (a stop cannot be undone).
+    /// </summary>
+    public bool stopToken
+    {
+        get => _state != (int)DriveTaskState.Running;
+        set
+        {
+            if (value)
+            {
+                Stop();
+            }
+        }
+    }
+
+    /// <summary>The exception the movement or a condition threw, once the task faulted.</summary>
+    public Exception? Exception
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _error?.SourceException;
+            }
+        }
+    }
+
+    /// <summary>Exceptions that came after the one that decided the outcome (logged, kept here).</summary>
+    public IReadOnlyList<Exception> SuppressedExceptions
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _suppressed.ToArray();
+            }
+        }
+    }
+
+    /// <summary>A snapshot of the tick statistics, consistent with itself; cheap, safe during the run.</summary>
+    public DriveTaskStatistics Statistics => _stats.Snapshot();
+
+    /// <summary>When the last control cycle completed, on <see cref="Clock"/>; the start time before the first.</summary>
+    public long LastCycleTimestamp => Volatile.Read(ref _lastCycle);
+
+    /// <summary>The timestamp of the first deadline.</summary>
+    public long StartTimestamp => _t0;
+
+    /// <summary>The lateness histogram's non-empty buckets (lower ns, upper ns, count), for plots.</summary>
+    /// <returns>A copy of the buckets.</returns>
+    public IReadOnlyList<(long LowerNs, long UpperNs, int Count)> GetLatenessHistogram() => _stats.LatenessBuckets();
+
+    /// <summary>
+    /// Runs <paramref name="movement"/> to its end on a new thread and blocks until it has ended.
+    /// </summary>
+    /// <param name="movement">The movement: one <c>yield return</c> per control cycle.</param>
+    /// <returns><see cref="stopped_reason"/>: 0 for a normal end.</returns>
+    /// <exception cref="ArgumentNullException"><paramref name="movement"/> is null.</exception>
+    /// <exception cref="DriveStoppedException">The task was stopped from outside (stopToken, DriveStop, watchdog).</exception>
+    /// <exception cref="Exception">Whatever the movement threw, with its original stack trace.</exception>
+    public static int WaitDriveTask(IEnumerable<bool> movement) => WaitDriveTaskBegin(movement, DriveTaskOptions.Default).Wait();
+
+    /// <summary>Runs <paramref name="movement"/> with <paramref name="options"/> and blocks until it has ended.</summary>
+    /// <param name="movement">The movement.</param>
+    /// <param name="options">Clock, interval, name, logger, priority.</param>
+    /// <returns><see cref="stopped_reason"/>.</returns>
+    public static int WaitDriveTask(IEnumerable<bool> movement, DriveTaskOptions options) => WaitDriveTaskBegin(movement, options).Wait();
+
+    /// <summary>
+    /// Runs <paramref name="movement"/> and blocks until it has ended; cancelling
+    /// <paramref name="cancellationToken"/> stops the task like <see cref="stopToken"/> (drives zeroed,
+    /// <see cref="DriveStoppedException"/> thrown).
+    /// </summary>
+    /// <param name="movement">The movement.</param>
+    /// <param name="cancellationToken">Stops the task when cancelled.</param>
+    /// <returns><see cref="stopped_reason"/>.</returns>
+    public static int WaitDriveTask(IEnumerable<bool> movement, CancellationToken cancellationToken) =>
+        WaitDriveTask(movement, DriveTaskOptions.Default, cancellationToken);
+
+    /// <summary>Runs <paramref name="movement"/> with <paramref name="options"/>, stopping it if <paramref name="cancellationToken"/> is cancelled.</summary>
+    /// <param name="movement">The movement.</param>
+    /// <param name="options">The options.</param>
+    /// <param name="cancellationToken">Stops the task when cancelled.</param>
+    /// <returns><see cref="stopped_reason"/>.</returns>
+    public static int WaitDriveTask(IEnumerable<bool> movement, DriveTaskOptions options, CancellationToken cancellationToken)
+    {
+        ArgumentNullException.ThrowIfNull(movement);
+        cancellationToken.ThrowIfCancellationRequested();
+        DriveTask task = WaitDriveTaskBegin(movement, options);
+        using (cancellationToken.Register(static s => ((DriveTask)s!).StopCore(StopReason.StopRequested, "cancellation was requested"), task))
+        {
+            return task.Wait();
+        }
+    }
+
+    /// <summary>Starts <paramref name="movement"/> on a new thread and returns at once.</summary>
+    /// <param name="movement">The movement: one <c>yield return</c> per control cycle.</param>
+    /// <returns>The running task; add conditions with <see cref="DoUntil(IEnumerable{bool})"/>, then <see cref="Wait()"/>.</returns>
+    /// <exception cref="ArgumentNullException"><paramref name="movement"/> is null.</exception>
+    /// <exception cref="InvalidOperationException">The vehicle is already driven by another task, or this enumerator is already running.</exception>
+    public static DriveTask WaitDriveTaskBegin(IEnumerable<bool> movement) => WaitDriveTaskBegin(movement, DriveTaskOptions.Default);
+
+    /// <summary>Starts <paramref name="movement"/> with <paramref name="options"/> and returns at once.</summary>
+    /// <param name="movement">The movement.</param>
+    /// <param name="options">Clock, interval, name, logger, priority.</param>
+    /// <returns>The running task.</returns>
+    public static DriveTask WaitDriveTaskBegin(IEnumerable<bool> movement, DriveTaskOptions options)
+    {
+        ArgumentNullException.ThrowIfNull(movement);
+        ArgumentNullException.ThrowIfNull(options);
+        IDriveTaskListener? listener = options.Listener ?? (movement as IDriveTaskBinding)?.Listener ?? DefaultListener;
+        var task = new DriveTask(options, listener);
+        task.Start(movement);
+        return task;
+    }
+
+    /// <summary>Stops the task now, like setting <see cref="stopToken"/>.</summary>
+    /// <returns>True if this call stopped it; false if it was already stopping or ended.</returns>
+    public bool Stop() => StopCore(StopReason.StopRequested, "stopToken was set");
+
+    /// <summary>
+    /// Blocks until the task has ended — every iterator disposed and, unless it ended normally, the
+    /// drives zeroed — and returns <see cref="stopped_reason"/>. May be called any number of times,
+    /// from any thread but the task's own.
+    /// </summary>
+    /// <returns>0 for a normal end, or the id of the condition that fired.</returns>
+    /// <exception cref="DriveStoppedException">The task was stopped from outside.</exception>
+    /// <exception cref="InvalidOperationException">Called from the task's own movement or condition.</exception>
+    /// <exception cref="Exception">The exception the movement or a condition threw, with its original stack trace.</exception>
+    public int Wait()
+    {
+        ThrowIfOwnThread(nameof(Wait));
+        _clock.Wait(_completed);
+        _loopThread?.Join();
+        Thread? conditionThread;
+        lock (_lock)
+        {
+            conditionThread = _conditionThread;
+        }
+
+        conditionThread?.Join();
+        return Outcome();
+    }
+
+    /// <summary>
+    /// Waits without blocking for the task to end. Cancelling <paramref name="cancellationToken"/>
+    /// abandons the wait only; it does not stop the vehicle (use <see cref="Stop"/> for that).
+    /// </summary>
+    /// <param name="cancellationToken">Abandons the wait.</param>
+    /// <returns><see cref="stopped_reason"/>, or the exception <see cref="Wait()"/> would throw.</returns>
+    public Task<int> WaitAsync(CancellationToken cancellationToken = default) => _completion.Task.WaitAsync(cancellationToken);
+
+    /// <summary>Stops the task for <paramref name="reason"/>; used by the pilot (DriveStop, watchdog).</summary>
+    internal bool StopCore(StopReason reason, string detail) => TryStop(reason, -1, null, detail);
+
+    /// <summary>Formats the task for diagnostics.</summary>
+    /// <returns>Name and state.</returns>
+    public override string ToString() => $"{Name} ({State})";
+
+    private void Start(IEnumerable<bool> movement)
+    {
+        IEnumerator<bool> enumerator = movement.GetEnumerator()
+            ?? throw new InvalidOperationException($"DriveTask '{Name}': the movement's GetEnumerator() returned null.");
+        if (!s_running.TryAdd(enumerator, this))
+        {
+            string other = s_running.TryGetValue(enumerator, out DriveTask? t) ? t.Name : "another task";
+            throw new InvalidOperationException(
+                $"DriveTask '{Name}': this movement's enumerator is already being run by '{other}'. Hand each DriveTask its own sequence (call the movement's method again).");
+        }
+
+        _movement = enumerator;
+        _t0 = _clock.Timestamp;
+        _lastCycle = _t0;
+        _pendingWorkers = 1;
+        try
+        {
+            _listener?.OnStarting(this);
+        }
+        catch
+        {
+            s_running.TryRemove(enumerator, out _);
+            _state = (int)DriveTaskState.Ended;
+            enumerator.Dispose();
+            throw;
+        }
+
+        DriveTaskTelemetry.TaskStarted();
+        _loopParticipant = _clock.AddParticipant(Name);
+        _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
+        {
+            IsBackground = true,
+            Name = Name,
+        };
+        _loopThread.Start();
+    }
+
+    private void ThrowIfOwnThread(string what)
+    {
+        if (ReferenceEquals(t_current, this))
+        {
+            throw new InvalidOperationException(
+                $"DriveTask '{Name}': {what}() was called from the task's own movement or condition, which would wait for itself forever.");
+        }
+    }
+
+    /// <summary>Decides the outcome (first caller wins), tells the pilot, wakes the threads.</summary>
+    private bool TryStop(StopReason reason, int stoppedReason, Exception? error, string detail)
+    {
+        lock (_lock)
+        {
+            if (_state != (int)DriveTaskState.Running)
+            {
+                if (error is not null)
+                {
+                    _suppressed.Add(error);
+                }
+
+                return false;
+            }
+
+            _state = (int)DriveTaskState.Stopping;
+            _reason = reason;
+            _stoppedReason = stoppedReason;
+            _error = error is null ? null : ExceptionDispatchInfo.Capture(error);
+            _detail = detail;
+        }
+
+        if (error is not null)
+        {
+            DriveTaskTelemetry.Failure(_logger, Name, detail, error);
+        }
+
+        NotifyStopping(reason);
+        _interrupt.Set();
+        _conditionWake.Set();
+        return true;
+    }
+
+    /// <summary>Tells the pilot; a failure to zero the drives becomes the task's fault.</summary>
+    private void NotifyStopping(StopReason reason)
+    {
+        if (_listener is null)
+        {
+            return;
+        }
+
+        try
+        {
+            _listener.OnStopping(this, reason);
+        }
+        catch (Exception ex)
+        {
+            Escalate(ex, "the vehicle failed while the task was stopping");
+        }
+    }
+
+    /// <summary>
+    /// An exception after the outcome was decided (disposing an iterator, zeroing a drive): it
+    /// becomes the task's fault unless it already faulted; after a normal end the drives are zeroed.
+    /// </summary>
+    private void Escalate(Exception ex, string what)
+    {
+        bool zeroNow;
+        lock (_lock)
+        {
+            if (_reason == StopReason.Faulted)
+            {
+                _suppressed.Add(ex);
+                zeroNow = false;
+            }
+            else
+            {
+                zeroNow = _reason is StopReason.Completed or StopReason.None;
+                _reason = StopReason.Faulted;
+                _stoppedReason = -1;
+                _error = ExceptionDispatchInfo.Capture(ex);
+                _detail = what;
+            }
+        }
+
+        DriveTaskTelemetry.Failure(_logger, Name, what, ex);
+        if (zeroNow && _listener is not null)
+        {
+            try
+            {
+                _listener.OnStopping(this, StopReason.Faulted);
+            }
+            catch (Exception again)
+            {
+                lock (_lock)
+                {
+                    _suppressed.Add(again);
+                }
+            }
+        }
+    }
+
+    /// <summary>One worker thread has finished; the last one ends the task.</summary>
+    private void WorkerDone()
+    {
+        lock (_lock)
+        {
+            if (--_pendingWorkers > 0)
+            {
+                return;
+            }
+        }
+
+        Finish();
+    }
+
+    private void Finish()
+    {
+        if (_movement is not null)
+        {
+            s_running.TryRemove(_movement, out _);
+        }
+
+        if (_listener is not null)
+        {
+            try
+            {
+                _listener.OnEnded(this);
+            }
+            catch (Exception ex)
+            {
+                Escalate(ex, "the vehicle failed while the task was ending");
+            }
+        }
+
+        StopReason reason;
+        int code;
+        string detail;
+        lock (_lock)
+        {
+            _state = (int)DriveTaskState.Ended;
+            reason = _reason;
+            code = _stoppedReason;
+            detail = _detail;
+        }
+
+        DriveTaskTelemetry.TaskEnded(reason);
+        long ticks = _stats.Snapshot().Ticks;
+        DriveTaskTelemetry.Ended(_logger, Name, reason, code, ticks, detail);
+        _completed.Set();
+        try
+        {
+            _completion.TrySetResult(Outcome());
+        }
+        catch (Exception ex)
+        {
+            _completion.TrySetException(ex);
+        }
+    }
+
+    /// <summary>The result of an ended task, or its exception.</summary>
+    private int Outcome()
+    {
+        StopReason reason;
+        int code;
+        ExceptionDispatchInfo? error;
+        string detail;
+        Exception? inner;
+        lock (_lock)
+        {
+            reason = _reason;
+            code = _stoppedReason;
+            error = _error;
+            detail = _detail;
+            inner = _suppressed.Count > 0 ? _suppressed[0] : null;
+        }
+
+        switch (reason)
+        {
+            case StopReason.Completed:
+            case StopReason.ConditionFired:
+                return code;
+            case StopReason.Faulted:
+                error!.Throw();
+                return -1;
+            default:
+                throw new DriveStoppedException(Name, reason, detail, inner);
+        }
+    }
+}

@@ -1,0 +1,32 @@
+using Microsoft.Extensions.Logging;
+
+namespace ClumsyCore;
+
+/// <summary>Options for one DriveTask; everything left unset comes from the movement's pilot or from <see cref="Configuration.conf"/>.</summary>
+/// <remarks>Immutable once built; share an instance freely across threads.</remarks>
+public sealed class DriveTaskOptions
+{
+    /// <summary>The default options: the pilot's (or the real-time) clock, <see cref="Configuration.conf"/>'s interval.</summary>
+    public static DriveTaskOptions Default { get; } = new();
+
+    /// <summary>
+    /// The clock to run on. Default: the clock of the pilot the movement drives, else
+    /// <see cref="DriveClock.RealTime"/>. Must be the pilot's clock when the movement is bound to a pilot.
+    /// </summary>
+    public DriveClock? Clock { get; init; }
+
+    /// <summary>The tick period. Default: <see cref="Configuration.DriveTaskInterval"/> in force when the task starts. Range 50 µs – 1 s.</summary>
+    public TimeSpan? Interval { get; init; }
+
+    /// <summary>A name for logs, statistics and errors. Default: <c>DriveTask#N</c>.</summary>
+    public string? Name { get; init; }
+
+    /// <summary>Where to log overruns, stops and likely mistakes. Default: <see cref="DriveTask.LoggerFactory"/>.</summary>
+    public ILogger? Logger { get; init; }
+
+    /// <summary>The priority the loop thread asks the operating system for. Default: <see cref="DriveThreadPriority.Raised"/>.</summary>
+    public DriveThreadPriority Priority { get; init; } = DriveThreadPriority.Raised;
+
+    /// <summary>The pilot to report to, overriding the movement's; set by the pilot layer.</summary>
+    internal IDriveTaskListener? Listener { get; init; }
+}

@@ -1,0 +1,174 @@
+using System.Diagnostics;
+
+namespace ClumsyCore;
+
+/// <summary>
+/// The precise real-time clock: CLOCK_MONOTONIC timestamps and absolute-deadline sleeps through
+/// futex waits on Linux (nanosecond resolution, interruptible by a <see cref="ClockSignal"/>),
+/// optionally finishing each wait with a short spin.
+/// </summary>
+/// <remarks>
+/// Off Linux it falls back to <see cref="Stopwatch"/> and millisecond event waits followed by a
+/// spin, which is correct but coarser.
+/// </remarks>
+internal sealed unsafe class RealTimeClock : DriveClock
+{
+    /// <summary>Below this much remaining time the fallback path spins instead of sleeping.</summary>
+    private const long FallbackSpinNs = 2 * NanosecondsPerMillisecond;
+
+    /// <summary>A futex word that is never woken, for waits without a signal (one per thread).</summary>
+    [ThreadStatic]
+    private static int[]? t_idleWord;
+
+    /// <summary>How long before a deadline to stop sleeping and spin, in nanoseconds.</summary>
+    private readonly long _spinNs;
+
+    /// <summary>How long before a deadline to stop sleeping and spin.</summary>
+    private readonly TimeSpan _spin;
+
+    public RealTimeClock(TimeSpan spin)
+    {
+        _spin = spin;
+        _spinNs = ToNanoseconds(spin);
+    }
+
+    /// <inheritdoc/>
+    public override long Timestamp => LinuxNative.IsSupported
+        ? LinuxNative.MonotonicNanoseconds()
+        : (long)(Stopwatch.GetTimestamp() * (1_000_000_000.0 / Stopwatch.Frequency));
+
+    /// <inheritdoc/>
+    public override bool IsVirtual => false;
+
+    /// <inheritdoc/>
+    public override TimeSpan Spin => _spin;
+
+    /// <inheritdoc/>
+    public override ClockSignal CreateSignal() => new RealTimeSignal(this);
+
+    /// <inheritdoc/>
+    public override IDisposable Participate(string name = "participant") => NoParticipation.Instance;
+
+    /// <inheritdoc/>
+    internal override ClockParticipant? AddParticipant(string name) => null;
+
+    /// <inheritdoc/>
+    private protected override bool WaitUntilCore(long deadline, ClockSignal? signal)
+    {
+        var s = (RealTimeSignal?)signal;
+        while (true)
+        {
+            if (s is not null && s.IsSet)
+            {
+                return true;
+            }
+
+            long now = Timestamp;
+            if (now >= deadline)
+            {
+                return false;
+            }
+
+            long sleepUntil = deadline == long.MaxValue ? long.MaxValue : deadline - _spinNs;
+            if (now < sleepUntil)
+            {
+                SleepUntil(sleepUntil, s);
+                continue;
+            }
+
+            // Spin the last stretch, watching the signal.
+            while (Timestamp < deadline)
+            {
+                if (s is not null && s.IsSet)
+                {
+                    return true;
+                }
+
+                Thread.SpinWait(8);
+            }
+
+            return s is not null && s.IsSet;
+        }
+    }
+
+    /// <summary>Sleeps until about <paramref name="until"/> or until the signal is set; may return early.</summary>
+    private void SleepUntil(long until, RealTimeSignal? s)
+    {
+        if (LinuxNative.IsSupported)
+        {
+            int[] word = s?.Word ?? (t_idleWord ??= GC.AllocateArray<int>(1, pinned: true));
+            fixed (int* p = word)
+            {
+                // Sleeps only while the word is 0 (not set); a Set in between returns at once.
+                LinuxNative.FutexWaitUntil(p, 0, until);
+            }
+
+            return;
+        }
+
+        long remaining = until == long.MaxValue ? long.MaxValue : until - Timestamp;
+        if (remaining > FallbackSpinNs || until == long.MaxValue)
+        {
+            int ms = until == long.MaxValue ? -1 : (int)Math.Min(int.MaxValue, (remaining - FallbackSpinNs) / NanosecondsPerMillisecond);
+            if (s is not null)
+            {
+                s.Fallback.Wait(ms);
+            }
+            else if (ms > 0)
+            {
+                using var never = new ManualResetEventSlim(false);
+                never.Wait(ms);
+            }
+        }
+        else
+        {
+            Thread.SpinWait(64);
+        }
+    }
+
+    /// <summary>A signal backed by a pinned futex word (and a managed event off Linux).</summary>
+    private sealed class RealTimeSignal : ClockSignal
+    {
+        public RealTimeSignal(RealTimeClock clock)
+            : base(clock)
+        {
+        }
+
+        /// <summary>The futex word: 1 when set. Pinned, so its address is stable.</summary>
+        public int[] Word { get; } = GC.AllocateArray<int>(1, pinned: true);
+
+        /// <summary>The event used off Linux.</summary>
+        public ManualResetEventSlim Fallback => field ??= new ManualResetEventSlim(IsSet);
+
+        public override bool IsSet => Volatile.Read(ref Word[0]) != 0;
+
+        private protected override void SetCore()
+        {
+            if (Interlocked.Exchange(ref Word[0], 1) != 0)
+            {
+                return;
+            }
+
+            if (LinuxNative.IsSupported)
+            {
+                fixed (int* p = Word)
+                {
+                    LinuxNative.FutexWakeAll(p);
+                }
+            }
+            else
+            {
+                Fallback.Set();
+            }
+        }
+
+        private protected override void ResetCore()
+        {
+            Volatile.Write(ref Word[0], 0);
+            if (!LinuxNative.IsSupported)
+            {
+                Fallback.Reset();
+            }
+        }
+    }
+}
