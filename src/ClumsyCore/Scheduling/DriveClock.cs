@@ -116,6 +116,47 @@ public abstract class DriveClock
     /// <returns>The participation; dispose it on the same thread.</returns>
     public abstract IDisposable Participate(string name = "participant");
 
+    /// <summary>
+    /// Starts a background thread that takes part in this clock from its first instruction: on a
+    /// virtual clock it is registered before it starts, so no time passes without it.
+    /// </summary>
+    /// <param name="name">The thread's name.</param>
+    /// <param name="body">What the thread runs.</param>
+    /// <returns>The started thread.</returns>
+    public Thread StartThread(string name, Action body)
+    {
+        ArgumentNullException.ThrowIfNull(name);
+        ArgumentNullException.ThrowIfNull(body);
+        ClockParticipant? participant = AddParticipant(name);
+        var thread = new Thread(() =>
+        {
+            participant?.Attach();
+            try
+            {
+                body();
+            }
+            finally
+            {
+                participant?.Leave();
+            }
+        })
+        {
+            IsBackground = true,
+            Name = name,
+        };
+        try
+        {
+            thread.Start();
+        }
+        catch
+        {
+            participant?.Leave();
+            throw;
+        }
+
+        return thread;
+    }
+
     /// <summary>Converts a duration to nanoseconds.</summary>
     /// <param name="duration">The duration.</param>
     /// <returns>Nanoseconds.</returns>
