@@ -1,0 +1,105 @@
+namespace ClumsyCore;
+
+/// <summary>A movement that holds the vehicle still (speed 0, steering kept) for <see cref="duration"/>.</summary>
+/// <example><code>DriveTask.WaitDriveTask(new TimedWait { duration = 1500 }.Get());</code></example>
+public sealed class TimedWait : MovementDefinition
+{
+    /// <summary>How long to wait, ms. Required; 0 – 86 400 000 (a day).</summary>
+    public double duration { get; init; } = double.NaN;
+
+    /// <summary>The movement sequence.</summary>
+    /// <returns>A sequence that ends after <see cref="duration"/>.</returns>
+    /// <exception cref="ArgumentOutOfRangeException"><see cref="duration"/> out of range.</exception>
+    public IEnumerable<bool> Get()
+    {
+        RequireFinite(duration, nameof(duration), "ms");
+        if (duration < 0 || duration > 86_400_000)
+        {
+            throw new ArgumentOutOfRangeException(nameof(duration), duration, "TimedWait.duration must be between 0 and 86400000 ms.");
+        }
+
+        PilotBase pilot = ResolvePilot();
+        return Bind(pilot, Run(pilot, (long)(duration * DriveClock.NanosecondsPerMillisecond)));
+    }
+
+    private static IEnumerable<bool> Run(PilotBase pilot, long durationNs)
+    {
+        DObject drive = pilot.DObject;
+        long end = pilot.Clock.Timestamp + durationNs;
+        while (true)
+        {
+            drive.Set(0, drive.Read().Angle);
+            if (pilot.Clock.Timestamp >= end)
+            {
+                yield break;
+            }
+
+            yield return true;
+        }
+    }
+}
+
+/// <summary>
+/// A movement that turns the drive wheel to <see cref="angle"/> with the vehicle standing still,
+/// and ends once the measured steering angle is within <see cref="tolerance"/> — the usual step
+/// before starting a movement whose first command is a sharp steering angle.
+/// </summary>
+/// <example><code>DriveTask.WaitDriveTask(new SteerTo { angle = 0.3 }.Get());</code></example>
+public sealed class SteerTo : MovementDefinition
+{
+    /// <summary>The steering angle to reach, rad. Required; within ±π/2.</summary>
+    public double angle { get; init; } = double.NaN;
+
+    /// <summary>How close is close enough, rad. Default 0.01; 0.0001 – 0.5.</summary>
+    public double tolerance { get; init; } = 0.01;
+
+    /// <summary>Give up after this long, ms (the movement then throws <see cref="TimeoutException"/>). Default 5000; 1 – 600000.</summary>
+    public double timeout { get; init; } = 5000;
+
+    /// <summary>The movement sequence.</summary>
+    /// <returns>A sequence that ends when the wheel is at the angle.</returns>
+    /// <exception cref="ArgumentOutOfRangeException">A parameter out of range.</exception>
+    public IEnumerable<bool> Get()
+    {
+        RequireFinite(angle, nameof(angle), "rad");
+        if (Math.Abs(angle) > Math.PI / 2)
+        {
+            throw new ArgumentOutOfRangeException(nameof(angle), angle, "SteerTo.angle must be within ±π/2 rad.");
+        }
+
+        if (!(tolerance >= 0.0001 && tolerance <= 0.5))
+        {
+            throw new ArgumentOutOfRangeException(nameof(tolerance), tolerance, "SteerTo.tolerance must be between 0.0001 and 0.5 rad.");
+        }
+
+        if (!(timeout >= 1 && timeout <= 600_000))
+        {
+            throw new ArgumentOutOfRangeException(nameof(timeout), timeout, "SteerTo.timeout must be between 1 and 600000 ms.");
+        }
+
+        PilotBase pilot = ResolvePilot();
+        return Bind(pilot, Run(pilot));
+    }
+
+    private IEnumerable<bool> Run(PilotBase pilot)
+    {
+        DObject drive = pilot.DObject;
+        long giveUp = pilot.Clock.Timestamp + (long)(timeout * DriveClock.NanosecondsPerMillisecond);
+        while (true)
+        {
+            drive.Set(0, angle);
+            double measured = pilot.ReadSteeringAngle();
+            if (Math.Abs(measured - angle) <= tolerance)
+            {
+                yield break;
+            }
+
+            if (pilot.Clock.Timestamp >= giveUp)
+            {
+                throw new TimeoutException($"SteerTo: the wheel reached {measured:0.###} rad, not {angle:0.###} rad ±{tolerance}, within {timeout} ms.");
+            }
+
+            yield return true;
+        }
+    }
+}

@@ -1,0 +1,84 @@
+namespace ClumsyCore;
+
+/// <summary>
+/// The commanded state of one steering-wheel drive — wheel speed <see cref="vCmd"/> (mm/s) and
+/// steering angle <see cref="angleCmd"/> (rad) — that a drive link (or the simulator) sends on.
+/// </summary>
+/// <remarks>
+/// <para>Create it with <see cref="PilotBase.AddDrive"/>; it is a <see cref="DriveWriter"/>, so
+/// <see cref="PilotBase.DriveStop"/> zeroes it and a stopping DriveTask cannot write it again.</para>
+/// <para>Any thread may read or write. <see cref="Set"/> writes both values atomically;
+/// <see cref="Read"/> reads both atomically.</para>
+/// </remarks>
+public sealed class DObject : DriveWriter
+{
+    /// <summary>Commanded wheel speed, mm/s.</summary>
+    private double _v;
+
+    /// <summary>Commanded steering angle, rad.</summary>
+    private double _angle;
+
+    internal DObject(PilotBase pilot, string name)
+        : base(pilot, name)
+    {
+    }
+
+    /// <summary>
+    /// Commanded drive-wheel speed in mm/s (negative drives backwards). A write while a stop is in
+    /// progress is refused (the value stays zero).
+    /// </summary>
+    /// <exception cref="ArgumentOutOfRangeException">Set to NaN or an infinity.</exception>
+    public double vCmd
+    {
+        get => ReadLocked(() => _v);
+        set => Set(value, angleCmd);
+    }
+
+    /// <summary>Commanded steering angle in radians (0 straight ahead, positive turns left).</summary>
+    /// <exception cref="ArgumentOutOfRangeException">Set to NaN or an infinity.</exception>
+    public double angleCmd
+    {
+        get => ReadLocked(() => _angle);
+        set => Set(vCmd, value);
+    }
+
+    /// <summary>Whether the drive commands no motion (speed 0). <see cref="DriveWriter.Zero"/> also sets the angle to 0.</summary>
+    public override bool IsZero => ReadLocked(() => _v == 0);
+
+    /// <summary>Writes speed and angle atomically.</summary>
+    /// <param name="speed">mm/s, finite.</param>
+    /// <param name="angle">rad, finite.</param>
+    /// <returns>True if written, false if refused because a stop is in progress.</returns>
+    /// <exception cref="ArgumentOutOfRangeException">A value is NaN or infinite.</exception>
+    public bool Set(double speed, double angle)
+    {
+        if (!double.IsFinite(speed))
+        {
+            throw new ArgumentOutOfRangeException(nameof(speed), speed, $"Drive '{Name}': the speed command must be a finite number of mm/s.");
+        }
+
+        if (!double.IsFinite(angle))
+        {
+            throw new ArgumentOutOfRangeException(nameof(angle), angle, $"Drive '{Name}': the steering command must be a finite number of radians.");
+        }
+
+        return TryWrite(static s => s.Self.Store(s.speed, s.angle), (Self: this, speed, angle));
+    }
+
+    /// <summary>Reads speed and angle atomically.</summary>
+    /// <returns>(mm/s, rad).</returns>
+    public (double Speed, double Angle) Read() => ReadLocked(() => (_v, _angle));
+
+    /// <inheritdoc/>
+    protected override void ZeroCore()
+    {
+        _v = 0;
+        _angle = 0;
+    }
+
+    private void Store(double speed, double angle)
+    {
+        _v = speed;
+        _angle = angle;
+    }
+}

@@ -1,0 +1,572 @@
+using Microsoft.Extensions.Logging;
+using Microsoft.Extensions.Logging.Abstractions;
+
+namespace ClumsyCore;
+
+/// <summary>
+/// The vehicle context a movement drives through: its drive outputs (<see cref="IDriveWriter"/>s,
+/// the first <see cref="DObject"/>), its pose and obstacle readers, the DriveTask running on it,
+/// <see cref="DriveStop"/>, and the <see cref="SecurityCheck"/> watchdog on its own thread.
+/// </summary>
+/// <remarks>
+/// <para><b>One task at a time.</b> One DriveTask drives a pilot at a time; starting another while
+/// one runs fails at once with an error naming the running task. Several pilots (a simulated
+/// fleet) can live in one process, each with its own DriveTask.</para>
+/// <para><b>Stops.</b> On every stop other than a normal end, the pilot zeroes every registered
+/// writer before the DriveTask's loop is even woken, and refuses every later write of that task
+/// (through <see cref="DriveWriter"/>) until it has ended.</para>
+/// <para><b>Watchdog.</b> Started with the pilot, it calls <see cref="DriveStop"/> when (a) a DriveTask
+/// runs and its last completed control cycle is <see cref="Timeout"/> old, or (b) no DriveTask runs
+/// and a writer has held a non-zero command for <see cref="Timeout"/>. It runs on its own thread, so
+/// it works while a movement is blocked inside <c>MoveNext()</c>; it never touches the iterator.</para>
+/// <para><b>Threads.</b> Every public member may be called from any thread. Readers
+/// (<see cref="ReadPose"/>, <see cref="ReadObstacle"/>) are called from the task's threads and must be
+/// thread-safe. Dispose stops the vehicle and the watchdog.</para>
+/// </remarks>
+public abstract class PilotBase : IDriveTaskListener, IDisposable
+{
+    /// <summary>The process's default pilot.</summary>
+    private static PilotBase? s_default;
+
+    /// <summary>The writers, in registration order. Under <see cref="GateLock"/>.</summary>
+    private readonly List<IDriveWriter> _writers = [];
+
+    /// <summary>The drives created by <see cref="AddDrive"/>. Under <see cref="GateLock"/>.</summary>
+    private readonly List<DObject> _drives = [];
+
+    /// <summary>Wakes the watchdog to re-plan (task started or ended, a write with no task).</summary>
+    private readonly ClockSignal _watchdogWake;
+
+    /// <summary>The watchdog thread.</summary>
+    private readonly Thread _watchdogThread;
+
+    /// <summary>Where to log.</summary>
+    private readonly ILogger _logger;
+
+    /// <summary>The DriveTask driving this pilot, if any. Under <see cref="GateLock"/>.</summary>
+    private DriveTask? _current;
+
+    /// <summary>Whether writes are refused because the current task is stopping. Under <see cref="GateLock"/>.</summary>
+    private bool _writesBlocked;
+
+    /// <summary>Whether the pilot has been disposed.</summary>
+    private volatile bool _disposed;
+
+    /// <summary>Writes refused because a stop was in progress.</summary>
+    private long _refusedWrites;
+
+    /// <summary>How many times the watchdog stopped the vehicle.</summary>
+    private long _watchdogStops;
+
+    /// <summary>How many times the drives were zeroed.</summary>
+    private long _zeroings;
+
+    /// <summary>The timeout override in ms, or 0 for <see cref="Configuration.conf"/>'s.</summary>
+    private int _timeoutOverrideMs;
+
+    /// <summary>Creates the pilot and starts its watchdog.</summary>
+    /// <param name="name">A name for logs and errors.</param>
+    /// <param name="clock">The clock its DriveTasks and watchdog run on.</param>
+    /// <param name="logger">Where to log; null for nowhere.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="clock"/> is null.</exception>
+    /// <exception cref="ArgumentException"><paramref name="name"/> is empty.</exception>
+    protected PilotBase(string name, DriveClock clock, ILogger? logger = null)
+    {
+        ArgumentException.ThrowIfNullOrWhiteSpace(name);
+        ArgumentNullException.ThrowIfNull(clock);
+        Name = name;
+        Clock = clock;
+        _logger = logger ?? NullLogger.Instance;
+        _watchdogWake = clock.CreateSignal();
+        _watchdogThread = clock.StartThread($"{name}.SecurityCheck", WatchdogMain);
+        AppDomain.CurrentDomain.ProcessExit += OnProcessExit;
+    }
+
+    /// <summary>
+    /// The pilot that movements without an explicit pilot drive (the seed's
+    /// <c>new SteeringLineFollowing { … }.Follow()</c>), and that unbound iterators run under.
+    /// </summary>
+    public static PilotBase? Default
+    {
+        get => Volatile.Read(ref s_default);
+        set
+        {
+            Volatile.Write(ref s_default, value);
+            DriveTask.DefaultListener = value;
+        }
+    }
+
+    /// <summary>The pilot's name.</summary>
+    public string Name { get; }
+
+    /// <summary>The clock its DriveTasks and watchdog run on.</summary>
+    public DriveClock Clock { get; }
+
+    /// <summary>The first drive (<see cref="AddDrive"/>), which the built-in movements command.</summary>
+    /// <exception cref="InvalidOperationException">The pilot has no drive.</exception>
+    public DObject DObject
+    {
+        get
+        {
+            lock (GateLock)
+            {
+                return _drives.Count > 0
+                    ? _drives[0]
+                    : throw new InvalidOperationException($"Pilot '{Name}' has no drive; call AddDrive first.");
+            }
+        }
+    }
+
+    /// <summary>Every registered drive output.</summary>
+    public IReadOnlyList<IDriveWriter> Writers
+    {
+        get
+        {
+            lock (GateLock)
+            {
+                return _writers.ToArray();
+            }
+        }
+    }
+
+    /// <summary>The DriveTask driving this vehicle now, or null.</summary>
+    public DriveTask? CurrentTask
+    {
+        get
+        {
+            lock (GateLock)
+            {
+                return _current;
+            }
+        }
+    }
+
+    /// <summary>
+    /// The watchdog timeout. Default: <see cref="Configuration.DriveTaskTimeout"/> in force at each
+    /// check. Set a positive value to override it for this pilot (1 ms – 60 s), or
+    /// <see cref="TimeSpan.Zero"/> to follow the configuration again.
+    /// </summary>
+    /// <exception cref="ArgumentOutOfRangeException">Negative or above 60 s.</exception>
+    public TimeSpan Timeout
+    {
+        get
+        {
+            int ms = Volatile.Read(ref _timeoutOverrideMs);
+            return TimeSpan.FromMilliseconds(ms > 0 ? ms : Configuration.conf.DriveTaskTimeout);
+        }
+
+        set
+        {
+            if (value < TimeSpan.Zero || value > TimeSpan.FromSeconds(60))
+            {
+                throw new ArgumentOutOfRangeException(nameof(value), value, "The watchdog timeout must be between 1 ms and 60 s (or zero for the configuration's).");
+            }
+
+            Volatile.Write(ref _timeoutOverrideMs, (int)Math.Ceiling(value.TotalMilliseconds));
+            _watchdogWake.Set();
+        }
+    }
+
+    /// <summary>Writes refused because a stop was in progress (the late writes that did not reach a drive).</summary>
+    public long RefusedWrites => Interlocked.Read(ref _refusedWrites);
+
+    /// <summary>How many times the watchdog stopped the vehicle.</summary>
+    public long WatchdogStops => Interlocked.Read(ref _watchdogStops);
+
+    /// <summary>How many times every drive was zeroed.</summary>
+    public long Zeroings => Interlocked.Read(ref _zeroings);
+
+    /// <summary>Whether the pilot has been disposed.</summary>
+    public bool IsDisposed => _disposed;
+
+    DriveClock IDriveTaskListener.Clock => Clock;
+
+    /// <summary>The lock every write and zeroing of this pilot's drives takes.</summary>
+    internal Lock GateLock { get; } = new();
+
+    /// <summary>Reads the vehicle's pose. Called from DriveTask threads; must be thread-safe.</summary>
+    /// <returns>The latest pose.</returns>
+    public abstract Pose ReadPose();
+
+    /// <summary>Reads the distance to the nearest obstacle along the direction of travel. Thread-safe.</summary>
+    /// <returns>The latest reading; <c>Valid = false</c> when there is none.</returns>
+    public abstract ObstacleReading ReadObstacle();
+
+    /// <summary>Reads the measured steering angle of the first drive, in radians. Default: the commanded angle.</summary>
+    /// <returns>rad.</returns>
+    public virtual double ReadSteeringAngle() => DObject.Read().Angle;
+
+    /// <summary>Adds a steering-wheel drive and registers it as a writer.</summary>
+    /// <param name="name">The drive's name.</param>
+    /// <returns>The drive's commanded state.</returns>
+    public DObject AddDrive(string name = "drive")
+    {
+        ObjectDisposedException.ThrowIf(_disposed, this);
+        var d = new DObject(this, name);
+        lock (GateLock)
+        {
+            _drives.Add(d);
+        }
+
+        return d;
+    }
+
+    /// <summary>Registers a drive output so that <see cref="DriveStop"/> and the watchdog zero it.</summary>
+    /// <param name="writer">The writer.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="writer"/> is null.</exception>
+    /// <exception cref="ArgumentException">It is registered already.</exception>
+    public void RegisterWriter(IDriveWriter writer)
+    {
+        ArgumentNullException.ThrowIfNull(writer);
+        ObjectDisposedException.ThrowIf(_disposed, this);
+        lock (GateLock)
+        {
+            if (_writers.Contains(writer))
+            {
+                throw new ArgumentException($"Writer '{writer.Name}' is already registered with pilot '{Name}'.", nameof(writer));
+            }
+
+            _writers.Add(writer);
+        }
+
+        _watchdogWake.Set();
+    }
+
+    /// <summary>
+    /// Zeroes every registered writer — every time, whatever else happens — and stops the running
+    /// DriveTask, whose <c>Wait()</c> then throws <see cref="DriveStoppedException"/>.
+    /// </summary>
+    /// <exception cref="AggregateException">One or more writers failed to zero; every other writer was still zeroed.</exception>
+    public void DriveStop() => DriveStopCore(StopReason.DriveStop, "DriveStop() was called");
+
+    /// <summary>
+    /// Runs the watchdog's check now: stops the vehicle (reason <see cref="StopReason.Watchdog"/>)
+    /// if rule (a) or (b) holds. The watchdog thread calls this at exactly the moments a rule can
+    /// start to hold.
+    /// </summary>
+    /// <returns>True if it stopped the vehicle.</returns>
+    public bool SecurityCheck()
+    {
+        long now = Clock.Timestamp;
+        long timeoutNs = DriveClock.ToNanoseconds(Timeout);
+        string? why = null;
+        DriveTask? task;
+        IDriveWriter[] writers;
+        lock (GateLock)
+        {
+            task = _current;
+            writers = _writers.ToArray();
+        }
+
+        if (task is not null)
+        {
+            long age = now - task.LastCycleTimestamp;
+            if (task.State == DriveTaskState.Running && age >= timeoutNs)
+            {
+                why = $"the last completed control cycle of '{task.Name}' was {age / 1e6:0.#} ms ago, DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
+            }
+        }
+        else
+        {
+            foreach (IDriveWriter w in writers)
+            {
+                long age = now - w.LastWriteTimestamp;
+                if (!SafeIsZero(w) && age >= timeoutNs)
+                {
+                    why = $"drive '{w.Name}' has held a non-zero command for {age / 1e6:0.#} ms with no DriveTask running, DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
+                    break;
+                }
+            }
+        }
+
+        if (why is null)
+        {
+            return false;
+        }
+
+        Interlocked.Increment(ref _watchdogStops);
+        PilotLog.WatchdogFired(_logger, Name, why);
+        try
+        {
+            DriveStopCore(StopReason.Watchdog, why);
+        }
+        catch (AggregateException ex)
+        {
+            PilotLog.ZeroFailed(_logger, Name, ex);
+        }
+
+        return true;
+    }
+
+    /// <summary>Stops the vehicle and the watchdog; the pilot can no longer be driven.</summary>
+    public void Dispose()
+    {
+        Dispose(true);
+        GC.SuppressFinalize(this);
+    }
+
+    /// <summary>Formats the pilot for diagnostics.</summary>
+    /// <returns>The name and the running task.</returns>
+    public override string ToString() => $"Pilot '{Name}'" + (CurrentTask is { } t ? $" driven by {t.Name}" : string.Empty);
+
+    /// <summary>Stops the vehicle and the watchdog.</summary>
+    /// <param name="disposing">True from <see cref="Dispose()"/>.</param>
+    protected virtual void Dispose(bool disposing)
+    {
+        if (_disposed)
+        {
+            return;
+        }
+
+        if (ReferenceEquals(Default, this))
+        {
+            Default = null;
+        }
+
+        try
+        {
+            DriveStopCore(StopReason.DriveStop, "the pilot was disposed");
+        }
+        catch (AggregateException ex)
+        {
+            PilotLog.ZeroFailed(_logger, Name, ex);
+        }
+
+        _disposed = true;
+        _watchdogWake.Set();
+        AppDomain.CurrentDomain.ProcessExit -= OnProcessExit;
+        if (disposing && !ReferenceEquals(Thread.CurrentThread, _watchdogThread))
+        {
+            _watchdogThread.Join();
+        }
+    }
+
+    /// <summary>
+    /// Called on the writing thread before every write or zeroing of a drive, outside any lock:
+    /// a simulator brings its physics up to now with the commands still in force.
+    /// </summary>
+    protected internal virtual void BeforeCommandChange()
+    {
+    }
+
+    /// <summary>Whether a write may go through now. Under <see cref="GateLock"/>.</summary>
+    internal bool WritesAllowedUnderGate() => !_writesBlocked;
+
+    /// <summary>After a write attempt, outside the lock.</summary>
+    internal void AfterWrite(bool accepted)
+    {
+        if (!accepted)
+        {
+            Interlocked.Increment(ref _refusedWrites);
+            return;
+        }
+
+        // With no task the watchdog plans by write times (rule b); a task keeps it planning by cycles.
+        if (Volatile.Read(ref _current) is null)
+        {
+            _watchdogWake.Set();
+        }
+    }
+
+    void IDriveTaskListener.OnStarting(DriveTask task)
+    {
+        ObjectDisposedException.ThrowIf(_disposed, this);
+        lock (GateLock)
+        {
+            if (_current is { } running)
+            {
+                throw new InvalidOperationException(
+                    $"Pilot '{Name}' is already driven by DriveTask '{running.Name}' ({running.State}); one DriveTask drives a vehicle at a time. Wait for it to end (or stop it) before starting '{task.Name}'.");
+            }
+
+            _current = task;
+            _writesBlocked = false;
+        }
+
+        _watchdogWake.Set();
+    }
+
+    void IDriveTaskListener.OnStopping(DriveTask task, StopReason reason)
+    {
+        if (reason == StopReason.Completed)
+        {
+            return;
+        }
+
+        lock (GateLock)
+        {
+            if (ReferenceEquals(_current, task))
+            {
+                _writesBlocked = true;
+            }
+        }
+
+        ZeroAll();
+    }
+
+    void IDriveTaskListener.OnEnded(DriveTask task)
+    {
+        lock (GateLock)
+        {
+            if (ReferenceEquals(_current, task))
+            {
+                _current = null;
+                _writesBlocked = false;
+            }
+        }
+
+        _watchdogWake.Set();
+    }
+
+    /// <summary>Blocks the running task's writes, zeroes everything, stops the task.</summary>
+    internal void DriveStopCore(StopReason reason, string detail)
+    {
+        DriveTask? task;
+        lock (GateLock)
+        {
+            task = _current;
+            if (task is not null)
+            {
+                _writesBlocked = true;
+            }
+        }
+
+        AggregateException? failure = null;
+        try
+        {
+            ZeroAll();
+        }
+        catch (AggregateException ex)
+        {
+            failure = ex;
+        }
+
+        task?.StopCore(reason, detail);
+        if (failure is not null)
+        {
+            throw failure;
+        }
+    }
+
+    /// <summary>Zeroes every writer; a failing writer does not keep the others from being zeroed.</summary>
+    /// <exception cref="AggregateException">Writers that failed, after all were tried.</exception>
+    private void ZeroAll()
+    {
+        IDriveWriter[] writers;
+        lock (GateLock)
+        {
+            writers = _writers.ToArray();
+        }
+
+        List<Exception>? failures = null;
+        foreach (IDriveWriter w in writers)
+        {
+            try
+            {
+                w.Zero();
+            }
+            catch (Exception ex)
+            {
+                (failures ??= []).Add(new InvalidOperationException($"Pilot '{Name}': drive '{w.Name}' failed to zero: {ex.Message}", ex));
+            }
+        }
+
+        Interlocked.Increment(ref _zeroings);
+        if (failures is not null)
+        {
+            throw new AggregateException($"Pilot '{Name}': {failures.Count} drive(s) failed to zero; the others were zeroed.", failures);
+        }
+    }
+
+    private static bool SafeIsZero(IDriveWriter w)
+    {
+        try
+        {
+            return w.IsZero;
+        }
+        catch (Exception)
+        {
+            return false;
+        }
+    }
+
+    private void OnProcessExit(object? sender, EventArgs e)
+    {
+        try
+        {
+            DriveStopCore(StopReason.DriveStop, "the process is exiting");
+        }
+        catch (AggregateException)
+        {
+            // Nothing more can be done while the process exits.
+        }
+    }
+
+    /// <summary>The watchdog: sleeps until the moment a rule could first hold, then checks.</summary>
+    private void WatchdogMain()
+    {
+        while (!_disposed)
+        {
+            _watchdogWake.Reset();
+            if (_disposed)
+            {
+                break;
+            }
+
+            long deadline = NextCheck();
+            bool woken = deadline == long.MaxValue
+                ? WaitForWake()
+                : Clock.WaitUntil(deadline, _watchdogWake);
+            if (woken || _disposed)
+            {
+                continue;
+            }
+
+            try
+            {
+                SecurityCheck();
+            }
+            catch (Exception ex)
+            {
+                PilotLog.WatchdogFailed(_logger, Name, ex);
+            }
+        }
+    }
+
+    private bool WaitForWake()
+    {
+        Clock.Wait(_watchdogWake);
+        return true;
+    }
+
+    /// <summary>When rule (a) or (b) could first hold, given what is known now.</summary>
+    private long NextCheck()
+    {
+        long timeoutNs = DriveClock.ToNanoseconds(Timeout);
+        DriveTask? task;
+        IDriveWriter[] writers;
+        lock (GateLock)
+        {
+            task = _current;
+            writers = _writers.ToArray();
+        }
+
+        if (task is not null)
+        {
+            return task.State == DriveTaskState.Running
+                ? DriveClock.SaturatingAdd(task.LastCycleTimestamp, timeoutNs)
+                : long.MaxValue;
+        }
+
+        long next = long.MaxValue;
+        foreach (IDriveWriter w in writers)
+        {
+            if (!SafeIsZero(w))
+            {
+                next = Math.Min(next, DriveClock.SaturatingAdd(w.LastWriteTimestamp, timeoutNs));
+            }
+        }
+
+        return next;
+    }
+}
