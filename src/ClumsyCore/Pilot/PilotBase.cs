@@ -37,6 +37,9 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>Wakes the watchdog to re-plan (task started or ended, a write with no task).</summary>
     private readonly ClockSignal _watchdogWake;
 
+    /// <summary>Set by the watchdog thread as its last act, so Dispose can wait for it on the clock.</summary>
+    private readonly ClockSignal _watchdogExited;
+
     /// <summary>The watchdog thread.</summary>
     private readonly Thread _watchdogThread;
 
@@ -78,6 +81,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         Clock = clock;
         _logger = logger ?? NullLogger.Instance;
         _watchdogWake = clock.CreateSignal();
+        _watchdogExited = clock.CreateSignal();
         _watchdogThread = clock.StartThread($"{name}.SecurityCheck", WatchdogMain);
         AppDomain.CurrentDomain.ProcessExit += OnProcessExit;
     }
@@ -337,6 +341,8 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         AppDomain.CurrentDomain.ProcessExit -= OnProcessExit;
         if (disposing && !ReferenceEquals(Thread.CurrentThread, _watchdogThread))
         {
+            // Wait on the clock first: on a virtual clock the watchdog needs its turn to see the flag.
+            Clock.Wait(_watchdogExited);
             _watchdogThread.Join();
         }
     }
@@ -504,6 +510,18 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
 
     /// <summary>The watchdog: sleeps until the moment a rule could first hold, then checks.</summary>
     private void WatchdogMain()
+    {
+        try
+        {
+            WatchdogLoop();
+        }
+        finally
+        {
+            _watchdogExited.Set();
+        }
+    }
+
+    private void WatchdogLoop()
     {
         while (!_disposed)
         {
