@@ -182,6 +182,10 @@ public sealed partial class DriveTask
     /// <summary>The DriveTask whose movement or conditions run on the calling thread, or null.</summary>
     public static DriveTask? Current => t_current;
 
+    /// <summary>Told about every DriveTask started on this thread (the queue uses it to stop the running task).</summary>
+    [ThreadStatic]
+    internal static Action<DriveTask>? t_startObserver;
+
     /// <summary>The pilot an unbound movement drives (set by the pilot layer's default pilot).</summary>
     internal static IDriveTaskListener? DefaultListener { get; set; }
 
@@ -345,6 +349,7 @@ public sealed partial class DriveTask
         IDriveTaskListener? listener = options.Listener ?? (movement as IDriveTaskBinding)?.Listener ?? DefaultListener;
         var task = new DriveTask(options, listener);
         task.Start(movement);
+        t_startObserver?.Invoke(task);
         return task;
     }
 

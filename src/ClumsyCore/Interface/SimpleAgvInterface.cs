@@ -1,0 +1,413 @@
+using Microsoft.Extensions.Logging;
+using Microsoft.Extensions.Logging.Abstractions;
+
+namespace ClumsyCore;
+
+/// <summary>
+/// The layer missions are programmed with: a queue of rows, each an ordered list of actions
+/// (usually one blocking <see cref="DriveTask.WaitDriveTask(IEnumerable{bool})"/> each), run one row
+/// after another on the queue's own thread, off the caller's thread.
+/// </summary>
+/// <remarks>
+/// <para><b>Failures.</b> An exception in an action is recorded in
+/// <c>queueInfo[i].exception</c> for its row, the rest of that row is skipped, and the queue goes on
+/// with the next row.</para>
+/// <para><b>Control.</b> <see cref="Queue(QueueAction[])"/> appends, also while the queue runs.
+/// <see cref="Pause"/> holds the queue before the next row starts; <see cref="Resume"/> lets it go on.
+/// <see cref="Stop"/> stops the running DriveTask through the engine's stop path (drives zeroed), fails
+/// the running row and marks every row that never ran as skipped: nothing queued disappears without a
+/// trace. The queue stays usable: rows queued after a stop run normally.</para>
+/// <para><b>Threads.</b> Every public member may be called from any thread; none blocks except
+/// <see cref="WaitIdle"/> and <see cref="Dispose"/>. <see cref="Changed"/> is raised on the queue's
+/// thread, outside any lock; a handler that throws is logged and does not stop the queue. On a
+/// <see cref="VirtualClock"/> the queue's thread takes part in the clock.</para>
+/// </remarks>
+public sealed class SimpleAgvInterface : IDisposable
+{
+    /// <summary>Guards the rows and the control flags.</summary>
+    private readonly Lock _lock = new();
+
+    /// <summary>Every row ever queued, in order.</summary>
+    private readonly List<QueueRowInfo> _rows = [];
+
+    /// <summary>Wakes the worker: a row was queued, the queue resumed, stopped or was disposed.</summary>
+    private readonly ClockSignal _wake;
+
+    /// <summary>Set while no row is waiting or running.</summary>
+    private readonly ClockSignal _idle;
+
+    /// <summary>Set by the worker as its last act.</summary>
+    private readonly ClockSignal _exited;
+
+    /// <summary>The worker thread.</summary>
+    private readonly Thread _worker;
+
+    /// <summary>Where to log.</summary>
+    private readonly ILogger _logger;
+
+    /// <summary>The index of the next row to consider.</summary>
+    private int _next;
+
+    /// <summary>Whether the queue holds before the next row.</summary>
+    private bool _paused;
+
+    /// <summary>Whether the queue has been disposed.</summary>
+    private bool _disposed;
+
+    /// <summary>Whether the running row must stop (set by <see cref="Stop"/>, cleared when the next row starts).</summary>
+    private bool _abortRow;
+
+    /// <summary>The DriveTask the running action started last, if any.</summary>
+    private DriveTask? _runningTask;
+
+    /// <summary>Why the queue was last stopped.</summary>
+    private string _stopReason = "the queue was stopped";
+
+    /// <summary>Creates a queue on the clock of <paramref name="pilot"/> (default: <see cref="PilotBase.Default"/>, else real time).</summary>
+    /// <param name="pilot">The vehicle whose clock the queue's thread follows; null for the default pilot.</param>
+    /// <param name="logger">Where to log; null for nowhere.</param>
+    public SimpleAgvInterface(PilotBase? pilot = null, ILogger? logger = null)
+        : this((pilot ?? PilotBase.Default)?.Clock ?? DriveClock.RealTime, logger)
+    {
+    }
+
+    /// <summary>Creates a queue whose thread runs on <paramref name="clock"/>.</summary>
+    /// <param name="clock">The clock.</param>
+    /// <param name="logger">Where to log; null for nowhere.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="clock"/> is null.</exception>
+    public SimpleAgvInterface(DriveClock clock, ILogger? logger = null)
+    {
+        ArgumentNullException.ThrowIfNull(clock);
+        Clock = clock;
+        _logger = logger ?? NullLogger.Instance;
+        _wake = clock.CreateSignal();
+        _idle = clock.CreateSignal();
+        _idle.Set();
+        _exited = clock.CreateSignal();
+        _worker = clock.StartThread("SimpleAgvInterface.Queue", WorkerMain);
+    }
+
+    /// <summary>Raised on the queue's thread when a row or an action starts or ends.</summary>
+    public event EventHandler<QueueEvent>? Changed;
+
+    /// <summary>The clock the queue runs on.</summary>
+    public DriveClock Clock { get; }
+
+    /// <summary>Every row queued so far, in order (a copy of the list; the rows are live views).</summary>
+    public IReadOnlyList<QueueRowInfo> queueInfo
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _rows.ToArray();
+            }
+        }
+    }
+
+    /// <summary>Whether the queue is paused.</summary>
+    public bool IsPaused
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _paused;
+            }
+        }
+    }
+
+    /// <summary>Whether no row is waiting or running.</summary>
+    public bool IsIdle => _idle.IsSet;
+
+    /// <summary>Appends a row of actions; returns at once.</summary>
+    /// <param name="actions">The row's actions, run in order.</param>
+    /// <returns>The row's index in <see cref="queueInfo"/>.</returns>
+    /// <exception cref="ArgumentException">No actions, or a null action.</exception>
+    /// <exception cref="ObjectDisposedException">The queue was disposed.</exception>
+    public int Queue(params QueueAction[] actions) => Queue(null, actions);
+
+    /// <summary>Appends a row of plain actions (for example <c>() => DriveTask.WaitDriveTask(...)</c>); returns at once.</summary>
+    /// <param name="actions">The row's actions, run in order.</param>
+    /// <returns>The row's index in <see cref="queueInfo"/>.</returns>
+    public int Queue(params Action[] actions) => Queue(null, actions);
+
+    /// <summary>Appends a named row of plain actions; returns at once.</summary>
+    /// <param name="name">The row's name; null for "row N".</param>
+    /// <param name="actions">The row's actions.</param>
+    /// <returns>The row's index.</returns>
+    public int Queue(string? name, params Action[] actions)
+    {
+        ArgumentNullException.ThrowIfNull(actions);
+        return Queue(name, actions.Select((a, i) => a is null ? null! : new QueueAction($"action {i + 1}", a)).ToArray());
+    }
+
+    /// <summary>Appends a named row; returns at once.</summary>
+    /// <param name="name">The row's name; null for "row N".</param>
+    /// <param name="actions">The row's actions, run in order.</param>
+    /// <returns>The row's index in <see cref="queueInfo"/>.</returns>
+    /// <exception cref="ArgumentException">No actions, or a null action.</exception>
+    /// <exception cref="ObjectDisposedException">The queue was disposed.</exception>
+    public int Queue(string? name, params QueueAction[] actions)
+    {
+        ArgumentNullException.ThrowIfNull(actions);
+        if (actions.Length == 0)
+        {
+            throw new ArgumentException("A queue row needs at least one action.", nameof(actions));
+        }
+
+        for (int i = 0; i < actions.Length; i++)
+        {
+            if (actions[i] is null || actions[i].Run is null)
+            {
+                throw new ArgumentException($"Action {i} of the row is null.", nameof(actions));
+            }
+        }
+
+        int index;
+        lock (_lock)
+        {
+            ObjectDisposedException.ThrowIf(_disposed, this);
+            index = _rows.Count;
+            _rows.Add(new QueueRowInfo(index, name ?? $"row {index}", actions.ToArray()));
+            _idle.Reset();
+        }
+
+        _wake.Set();
+        return index;
+    }
+
+    /// <summary>Holds the queue before its next row; the running row goes on.</summary>
+    public void Pause()
+    {
+        lock (_lock)
+        {
+            _paused = true;
+        }
+    }
+
+    /// <summary>Lets a paused queue go on.</summary>
+    public void Resume()
+    {
+        lock (_lock)
+        {
+            _paused = false;
+        }
+
+        _wake.Set();
+    }
+
+    /// <summary>
+    /// Stops the running DriveTask (drives zeroed), fails the running row and marks every waiting row
+    /// skipped. Returns at once; <see cref="WaitIdle"/> waits for the running action to give up.
+    /// </summary>
+    /// <param name="reason">Why, recorded in the rows and the stop.</param>
+    /// <returns>How many waiting rows were skipped.</returns>
+    public int Stop(string reason = "the queue was stopped")
+    {
+        ArgumentNullException.ThrowIfNull(reason);
+        DriveTask? running;
+        int skipped = 0;
+        List<QueueRowInfo> skippedRows = [];
+        long now = Clock.Timestamp;
+        lock (_lock)
+        {
+            _stopReason = reason;
+            _abortRow = true;
+            running = _runningTask;
+            foreach (QueueRowInfo row in _rows)
+            {
+                if (row.Skip(reason, now))
+                {
+                    skipped++;
+                    skippedRows.Add(row);
+                }
+            }
+        }
+
+        running?.StopCore(StopReason.StopRequested, reason);
+        QueueLog.Stopped(_logger, reason, skipped);
+        foreach (QueueRowInfo row in skippedRows)
+        {
+            Raise(row, -1, QueueItemState.Skipped);
+        }
+
+        _wake.Set();
+        return skipped;
+    }
+
+    /// <summary>Blocks until no row is waiting or running (on a paused queue with waiting rows: until resumed and done).</summary>
+    public void WaitIdle() => Clock.Wait(_idle);
+
+    /// <summary>Stops the queue (as <see cref="Stop"/>) and ends its thread.</summary>
+    public void Dispose()
+    {
+        lock (_lock)
+        {
+            if (_disposed)
+            {
+                return;
+            }
+        }
+
+        Stop("the queue was disposed");
+        lock (_lock)
+        {
+            _disposed = true;
+        }
+
+        _wake.Set();
+        if (!ReferenceEquals(Thread.CurrentThread, _worker))
+        {
+            Clock.Wait(_exited);
+            _worker.Join();
+        }
+    }
+
+    private void WorkerMain()
+    {
+        DriveTask.t_startObserver = OnTaskStarted;
+        try
+        {
+            while (true)
+            {
+                _wake.Reset();
+                QueueRowInfo? row = null;
+                lock (_lock)
+                {
+                    if (_disposed)
+                    {
+                        break;
+                    }
+
+                    while (!_paused && _next < _rows.Count && row is null)
+                    {
+                        QueueRowInfo candidate = _rows[_next++];
+                        if (candidate.State == QueueItemState.Waiting)
+                        {
+                            row = candidate;
+                            _abortRow = false;
+                        }
+                    }
+
+                    if (row is null && (_next >= _rows.Count))
+                    {
+                        _idle.Set();
+                    }
+                }
+
+                if (row is null)
+                {
+                    Clock.Wait(_wake);
+                    continue;
+                }
+
+                RunRow(row);
+            }
+        }
+        finally
+        {
+            DriveTask.t_startObserver = null;
+            _idle.Set();
+            _exited.Set();
+        }
+    }
+
+    private void RunRow(QueueRowInfo row)
+    {
+        row.Start(Clock.Timestamp);
+        Raise(row, -1, QueueItemState.Running);
+        for (int i = 0; i < row.Actions.Count; i++)
+        {
+            string? abortReason;
+            lock (_lock)
+            {
+                abortReason = _abortRow ? _stopReason : null;
+                _runningTask = null;
+            }
+
+            row.StartAction(i);
+            Raise(row, i, QueueItemState.Running);
+            Exception? error = abortReason is null ? null : new OperationCanceledException($"Row '{row.Name}' was stopped before action {i} ('{row.Actions[i].Name}'): {abortReason}.");
+            if (error is null)
+            {
+                try
+                {
+                    row.Actions[i].Run();
+                }
+                catch (Exception ex)
+                {
+                    error = ex;
+                }
+            }
+
+            DriveTask? task;
+            lock (_lock)
+            {
+                task = _runningTask;
+                _runningTask = null;
+            }
+
+            int? stoppedReason = task is { IsCompleted: true } ? task.stopped_reason : null;
+            row.EndAction(i, error, stoppedReason);
+            Raise(row, i, error is null ? QueueItemState.Done : QueueItemState.Failed);
+            if (error is not null)
+            {
+                QueueLog.ActionFailed(_logger, row.Index, row.Name, i, row.Actions[i].Name, error);
+                break;
+            }
+        }
+
+        row.End(Clock.Timestamp);
+        Raise(row, -1, row.State);
+    }
+
+    /// <summary>Called on the worker thread when an action starts a DriveTask.</summary>
+    private void OnTaskStarted(DriveTask task)
+    {
+        bool abort;
+        string reason;
+        lock (_lock)
+        {
+            _runningTask = task;
+            abort = _abortRow;
+            reason = _stopReason;
+        }
+
+        if (abort)
+        {
+            task.StopCore(StopReason.StopRequested, reason);
+        }
+    }
+
+    private void Raise(QueueRowInfo row, int action, QueueItemState state)
+    {
+        EventHandler<QueueEvent>? handler = Changed;
+        if (handler is null)
+        {
+            return;
+        }
+
+        try
+        {
+            handler(this, new QueueEvent(row, action, state, Clock.Timestamp));
+        }
+        catch (Exception ex)
+        {
+            QueueLog.HandlerFailed(_logger, ex);
+        }
+    }
+}
+
+/// <summary>The queue's log messages.</summary>
+internal static partial class QueueLog
+{
+    [LoggerMessage(EventId = 201, Level = LogLevel.Error, Message = "Queue row {Row} '{RowName}': action {Action} '{ActionName}' failed; the rest of the row is skipped.")]
+    public static partial void ActionFailed(ILogger logger, int row, string rowName, int action, string actionName, Exception exception);
+
+    [LoggerMessage(EventId = 202, Level = LogLevel.Warning, Message = "Queue stopped ({Reason}); {Skipped} waiting row(s) skipped.")]
+    public static partial void Stopped(ILogger logger, string reason, int skipped);
+
+    [LoggerMessage(EventId = 203, Level = LogLevel.Error, Message = "A queue Changed handler threw; the queue goes on.")]
+    public static partial void HandlerFailed(ILogger logger, Exception exception);
+}
