@@ -163,6 +163,13 @@ public sealed partial class DriveTask
                 continue;
             }
 
+            // A stop decided at this very instant (by the loop, a stopper or DriveStop running before
+            // this thread on the same slot) does not wake the wait through the signal: start no new poll.
+            if (_state != (int)DriveTaskState.Running)
+            {
+                return;
+            }
+
             lastSlot = slot;
             if (!PollRound(n))
             {

@@ -1,0 +1,526 @@
+using ClumsyCore;
+using Microsoft.Extensions.Logging;
+
+namespace Clumsy.Sim;
+
+/// <summary>
+/// A simulated steering-wheel AGV plugged in as a pilot: one steered drive wheel at
+/// <see cref="SimulatedVehicleOptions.Wheelbase"/> in front of a fixed rear axle, with speed and
+/// steering limits and first-order lag, Gaussian localisation noise, round obstacles and a distance
+/// sensor looking along the direction of travel.
+/// </summary>
+/// <remarks>
+/// <para><b>Model.</b> The state is the rear-axle centre (x, y), the heading θ, the actual
+/// drive-wheel speed v (along the wheel) and the actual steering angle δ. Per physics step h:
+/// the speed moves towards the clipped command with time constant
+/// <see cref="SimulatedVehicleOptions.SpeedLag"/>, limited to
+/// <see cref="SimulatedVehicleOptions.MaxAcceleration"/> while |v| grows and to the braking limit
+/// <see cref="SimulatedVehicleOptions.MaxDeceleration"/> while it shrinks (a reversal brakes to zero
+/// first) and, commanded to zero, brakes at the full braking limit below
+/// <see cref="SimulatedVehicleOptions.StandstillSpeed"/>, so it comes to a standstill in finite time;
+/// the steering angle moves towards the clipped command with time constant
+/// <see cref="SimulatedVehicleOptions.SteeringLag"/>, at most
+/// <see cref="SimulatedVehicleOptions.MaxSteeringRate"/>; then the rear axle moves at
+/// <c>v·cos δ</c> along θ and θ turns at <c>v·sin δ / L</c> (midpoint rule).</para>
+/// <para><b>Time.</b> Physics is integrated lazily: whenever a reader is called or a command is
+/// about to change (<see cref="BeforeCommandChange"/>), the state is brought from the last
+/// integrated step up to <see cref="PilotBase.Clock"/>'s time in fixed
+/// <see cref="SimulatedVehicleOptions.PhysicsStep"/> steps, with the commands in force over that
+/// span (read from <see cref="PilotBase.DObject"/>). Steps lie on a fixed grid from the moment the
+/// vehicle was made; a reading between two grid points extrapolates the last part without committing
+/// it, so who reads when does not change the trajectory. A command written inside a step takes effect
+/// from that step's start (at most one step early). On a <see cref="VirtualClock"/> a run is therefore
+/// deterministic for a given <see cref="SimulatedVehicleOptions.Seed"/>.</para>
+/// <para><b>Sensors.</b> <see cref="ReadPose"/> adds seeded Gaussian noise (Box–Muller) to the true
+/// pose; <see cref="ReadObstacle"/> reports the distance from the front of the body (rear axle +
+/// wheelbase + front overhang; the rear of the body when reversing) to the nearest obstacle surface
+/// inside the corridor of the vehicle's width, or infinity when none is within range, and
+/// <c>Valid = false</c> while <see cref="SensorFailed"/> is set. <see cref="ReadSteeringAngle"/> is the
+/// true steering angle.</para>
+/// <para><b>Threads.</b> Every member is thread-safe (one private lock; the readers are called from
+/// the DriveTask's loop thread, its condition thread and the watchdog).</para>
+/// </remarks>
+public sealed class SimulatedVehicle : PilotBase
+{
+    /// <summary>Below this the steering angle snaps to its command, rad.</summary>
+    private const double SteerSnap = 1e-9;
+
+    /// <summary>Guards the state, the obstacles and the noise generators.</summary>
+    private readonly Lock _lock = new();
+
+    /// <summary>The drive the movements command.</summary>
+    private readonly DObject _wheel;
+
+    /// <summary>The physics step, ns.</summary>
+    private readonly long _stepNs;
+
+    /// <summary>The physics step, s.</summary>
+    private readonly double _stepS;
+
+    /// <summary>1 − e^(−h/SpeedLag) for a full step.</summary>
+    private readonly double _speedBlend;
+
+    /// <summary>1 − e^(−h/SteeringLag) for a full step.</summary>
+    private readonly double _steerBlend;
+
+    /// <summary>Noise of the pose reader.</summary>
+    private readonly Gaussian _poseNoise;
+
+    /// <summary>Noise of the obstacle sensor.</summary>
+    private readonly Gaussian _sensorNoise;
+
+    /// <summary>The obstacles. Under <see cref="_lock"/>.</summary>
+    private readonly List<Obstacle> _obstacles = [];
+
+    /// <summary>The state at <see cref="_time"/>. Under <see cref="_lock"/>.</summary>
+    private State _state;
+
+    /// <summary>The grid time the state is integrated to. Under <see cref="_lock"/>.</summary>
+    private long _time;
+
+    /// <summary>Whether the footprint ever overlapped an obstacle. Under <see cref="_lock"/>.</summary>
+    private bool _collided;
+
+    /// <summary>The least footprint-to-obstacle clearance seen, mm. Under <see cref="_lock"/>.</summary>
+    private double _minClearance = double.PositiveInfinity;
+
+    /// <summary>Whether the obstacle sensor is failed.</summary>
+    private volatile bool _sensorFailed;
+
+    /// <summary>Creates the vehicle at the options' start pose, standing still, and adds its drive "wheel".</summary>
+    /// <param name="name">A name for logs and errors.</param>
+    /// <param name="clock">The clock its DriveTasks, watchdog and physics run on.</param>
+    /// <param name="options">The vehicle's parameters; null for <see cref="SimulatedVehicleOptions.Default"/>.</param>
+    /// <param name="logger">Where to log; null for nowhere.</param>
+    /// <exception cref="ArgumentException">An option is out of range (the message lists every one), or <paramref name="name"/> is empty.</exception>
+    /// <exception cref="ArgumentNullException"><paramref name="clock"/> is null.</exception>
+    public SimulatedVehicle(string name, DriveClock clock, SimulatedVehicleOptions? options = null, ILogger? logger = null)
+        : base(name, CheckOptions(clock, options), logger)
+    {
+        SimulatedVehicleOptions o = options ?? SimulatedVehicleOptions.Default;
+        Options = o;
+        _stepNs = Math.Max(1, (long)Math.Round(o.PhysicsStep * DriveClock.NanosecondsPerMillisecond));
+        _stepS = _stepNs / 1e9;
+        _speedBlend = Blend(_stepS, o.SpeedLag);
+        _steerBlend = Blend(_stepS, o.SteeringLag);
+        _poseNoise = new Gaussian(o.Seed);
+        _sensorNoise = new Gaussian(unchecked((o.Seed * 31) + 0x5EED));
+        _state = new State(o.StartX, o.StartY, o.StartHeading, 0, 0, 0);
+        _time = clock.Timestamp;
+        _wheel = AddDrive("wheel");
+    }
+
+    /// <summary>The vehicle's parameters.</summary>
+    public SimulatedVehicleOptions Options { get; }
+
+    /// <summary>The true pose (no noise) now.</summary>
+    public Pose TruePose
+    {
+        get
+        {
+            SimulatedVehicleState s = Snapshot();
+            return new Pose(s.X, s.Y, s.Heading, s.Timestamp);
+        }
+    }
+
+    /// <summary>The actual drive-wheel speed now, mm/s (negative when reversing).</summary>
+    public double ActualSpeed => Snapshot().Speed;
+
+    /// <summary>The actual steering angle now, rad.</summary>
+    public double ActualSteeringAngle => Snapshot().SteeringAngle;
+
+    /// <summary>The distance the reference point (rear-axle centre) has travelled, mm, either way.</summary>
+    public double Odometer => Snapshot().Odometer;
+
+    /// <summary>Whether the footprint (a rectangle: rear overhang + wheelbase + front overhang by the width) has ever touched or overlapped an obstacle.</summary>
+    public bool Collided
+    {
+        get
+        {
+            lock (_lock)
+            {
+                AdvanceTo(Clock.Timestamp);
+                return _collided;
+            }
+        }
+    }
+
+    /// <summary>
+    /// The least clearance between the footprint and any obstacle surface seen so far (at physics
+    /// steps), mm; zero or negative after a collision, infinity if there never was an obstacle.
+    /// </summary>
+    public double MinObstacleClearance
+    {
+        get
+        {
+            lock (_lock)
+            {
+                AdvanceTo(Clock.Timestamp);
+                return _minClearance;
+            }
+        }
+    }
+
+    /// <summary>The obstacles now in the world.</summary>
+    public IReadOnlyList<Obstacle> Obstacles
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _obstacles.ToArray();
+            }
+        }
+    }
+
+    /// <summary>Simulates a failed obstacle sensor: while true, <see cref="ReadObstacle"/> returns <c>Valid = false</c>.</summary>
+    public bool SensorFailed
+    {
+        get => _sensorFailed;
+        set => _sensorFailed = value;
+    }
+
+    /// <summary>Puts an obstacle into the world, from now on.</summary>
+    /// <param name="obstacle">The obstacle.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="obstacle"/> is null.</exception>
+    public void AddObstacle(Obstacle obstacle)
+    {
+        ArgumentNullException.ThrowIfNull(obstacle);
+        lock (_lock)
+        {
+            AdvanceTo(Clock.Timestamp);
+            _obstacles.Add(obstacle);
+            CheckClearance(_state);
+        }
+    }
+
+    /// <summary>Takes an obstacle (the first equal one) out of the world, from now on.</summary>
+    /// <param name="obstacle">The obstacle.</param>
+    /// <returns>True if it was there.</returns>
+    /// <exception cref="ArgumentNullException"><paramref name="obstacle"/> is null.</exception>
+    public bool RemoveObstacle(Obstacle obstacle)
+    {
+        ArgumentNullException.ThrowIfNull(obstacle);
+        lock (_lock)
+        {
+            AdvanceTo(Clock.Timestamp);
+            return _obstacles.Remove(obstacle);
+        }
+    }
+
+    /// <summary>The whole true state now, read at one instant.</summary>
+    /// <returns>The state.</returns>
+    public SimulatedVehicleState Snapshot()
+    {
+        lock (_lock)
+        {
+            long now = Clock.Timestamp;
+            (State s, double cmdV, double cmdA) = Current(now);
+            return new SimulatedVehicleState(now, s.X, s.Y, Wrap(s.Heading), s.V, s.Delta, s.Odometer, cmdV, cmdA);
+        }
+    }
+
+    /// <summary>The pose the localisation reports: the true pose plus Gaussian noise.</summary>
+    /// <returns>The measured pose, time-stamped now.</returns>
+    public override Pose ReadPose()
+    {
+        lock (_lock)
+        {
+            long now = Clock.Timestamp;
+            State s = Current(now).State;
+            double x = s.X;
+            double y = s.Y;
+            double h = s.Heading;
+            if (Options.PoseNoise > 0)
+            {
+                x += Options.PoseNoise * _poseNoise.Next();
+                y += Options.PoseNoise * _poseNoise.Next();
+            }
+
+            if (Options.HeadingNoise > 0)
+            {
+                h += Options.HeadingNoise * _poseNoise.Next();
+            }
+
+            return new Pose(x, y, Wrap(h), now);
+        }
+    }
+
+    /// <summary>The distance from the front (or, reversing, the rear) of the body to the nearest obstacle in the corridor ahead.</summary>
+    /// <returns>The reading, time-stamped now; infinity when nothing is within range; not valid while <see cref="SensorFailed"/>.</returns>
+    public override ObstacleReading ReadObstacle()
+    {
+        lock (_lock)
+        {
+            long now = Clock.Timestamp;
+            (State s, double cmdV, _) = Current(now);
+            if (_sensorFailed)
+            {
+                return new ObstacleReading(double.NaN, now, false);
+            }
+
+            bool backward = Math.Abs(s.V) > 1 ? s.V < 0 : cmdV < 0;
+            double d = SensorDistance(s, backward);
+            if (d > Options.ObstacleSensorRange)
+            {
+                return new ObstacleReading(double.PositiveInfinity, now, true);
+            }
+
+            if (Options.ObstacleSensorNoise > 0)
+            {
+                d = Math.Max(0, d + (Options.ObstacleSensorNoise * _sensorNoise.Next()));
+            }
+
+            return new ObstacleReading(d, now, true);
+        }
+    }
+
+    /// <summary>The true steering angle of the wheel.</summary>
+    /// <returns>rad.</returns>
+    public override double ReadSteeringAngle() => Snapshot().SteeringAngle;
+
+    /// <summary>Brings the physics up to now with the commands still in force, before a command changes.</summary>
+    protected internal override void BeforeCommandChange()
+    {
+        lock (_lock)
+        {
+            AdvanceTo(Clock.Timestamp);
+        }
+    }
+
+    /// <summary>Checks the options before the base constructor starts the watchdog.</summary>
+    private static DriveClock CheckOptions(DriveClock clock, SimulatedVehicleOptions? options)
+    {
+        (options ?? SimulatedVehicleOptions.Default).ThrowIfInvalid();
+        return clock;
+    }
+
+    private static double Blend(double h, double lag) => lag > 0 ? -double.ExpM1(-h / lag) : 1;
+
+    private static double Wrap(double angle) => Math.IEEERemainder(angle, 2 * Math.PI);
+
+    /// <summary>Integrates whole steps up to <paramref name="now"/>. Under the lock.</summary>
+    private void AdvanceTo(long now)
+    {
+        if (now - _time < _stepNs)
+        {
+            return;
+        }
+
+        (double cmdV, double cmdA) = _wheel.Read();
+        long steps = (now - _time) / _stepNs;
+        if (AtRest(_state, cmdV, cmdA))
+        {
+            _time += steps * _stepNs;
+            return;
+        }
+
+        bool watch = _obstacles.Count > 0;
+        for (long i = 0; i < steps; i++)
+        {
+            _state = Step(_state, cmdV, cmdA, _stepS, _speedBlend, _steerBlend);
+            _time += _stepNs;
+            if (watch)
+            {
+                CheckClearance(_state);
+            }
+
+            if (AtRest(_state, cmdV, cmdA))
+            {
+                _time += (steps - i - 1) * _stepNs;
+                return;
+            }
+        }
+    }
+
+    /// <summary>The state at <paramref name="now"/> (committing whole steps only) and the commands in force. Under the lock.</summary>
+    private (State State, double CmdV, double CmdA) Current(long now)
+    {
+        AdvanceTo(now);
+        (double cmdV, double cmdA) = _wheel.Read();
+        long rest = now - _time;
+        if (rest <= 0 || AtRest(_state, cmdV, cmdA))
+        {
+            return (_state, cmdV, cmdA);
+        }
+
+        double h = rest / 1e9;
+        return (Step(_state, cmdV, cmdA, h, Blend(h, Options.SpeedLag), Blend(h, Options.SteeringLag)), cmdV, cmdA);
+    }
+
+    private static bool AtRest(in State s, double cmdV, double cmdA) => s.V == 0 && cmdV == 0 && s.Delta == cmdA;
+
+    /// <summary>One physics step of <paramref name="h"/> seconds.</summary>
+    private State Step(in State s, double cmdV, double cmdA, double h, double speedBlend, double steerBlend)
+    {
+        SimulatedVehicleOptions o = Options;
+
+        // Drive wheel speed: first-order lag, then the acceleration or braking limit.
+        double target = Math.Clamp(cmdV, -o.MaxSpeed, o.MaxSpeed);
+        double v = s.V;
+        double dv = (target - v) * speedBlend;
+        if (target == 0 && Math.Abs(v) < o.StandstillSpeed)
+        {
+            dv = -v; // the last mm/s: brake to a standstill at the braking limit (clamped below)
+        }
+
+        bool braking = v != 0 && Math.Sign(dv) != Math.Sign(v) && dv != 0;
+        double limit = (braking ? o.MaxDeceleration : o.MaxAcceleration) * h;
+        dv = Math.Clamp(dv, -limit, limit);
+        double nv = v + dv;
+        if (braking && Math.Sign(nv) == -Math.Sign(v))
+        {
+            nv = 0; // a reversal stops first
+        }
+
+        // Steering angle: first-order lag, then the rate limit and the end stops.
+        double targetA = Math.Clamp(cmdA, -o.MaxSteeringAngle, o.MaxSteeringAngle);
+        double d = s.Delta;
+        double dd = Math.Clamp((targetA - d) * steerBlend, -o.MaxSteeringRate * h, o.MaxSteeringRate * h);
+        double nd = d + dd;
+        if (Math.Abs(targetA - nd) < SteerSnap)
+        {
+            nd = targetA;
+        }
+
+        // Kinematics of the rear-axle centre, midpoint rule.
+        double vm = 0.5 * (v + nv);
+        double dm = 0.5 * (d + nd);
+        double vr = vm * Math.Cos(dm);
+        double w = vm * Math.Sin(dm) / o.Wheelbase;
+        double hm = s.Heading + (0.5 * w * h);
+        return new State(
+            s.X + (vr * h * Math.Cos(hm)),
+            s.Y + (vr * h * Math.Sin(hm)),
+            s.Heading + (w * h),
+            nv,
+            nd,
+            s.Odometer + (Math.Abs(vr) * h));
+    }
+
+    /// <summary>Updates the least clearance and the collision flag for state <paramref name="s"/>. Under the lock.</summary>
+    private void CheckClearance(in State s)
+    {
+        SimulatedVehicleOptions o = Options;
+        double cos = Math.Cos(s.Heading);
+        double sin = Math.Sin(s.Heading);
+        double front = o.Wheelbase + o.FrontOverhang;
+        double rear = -o.RearOverhang;
+        double half = o.Width / 2;
+        foreach (Obstacle ob in _obstacles)
+        {
+            double dx = ob.X - s.X;
+            double dy = ob.Y - s.Y;
+            double bx = (dx * cos) + (dy * sin);
+            double by = (-dx * sin) + (dy * cos);
+            double ex = Math.Max(Math.Max(rear - bx, bx - front), 0);
+            double ey = Math.Max(Math.Abs(by) - half, 0);
+            double dist = ex > 0 || ey > 0
+                ? Math.Sqrt((ex * ex) + (ey * ey))
+                : -Math.Min(Math.Min(bx - rear, front - bx), half - Math.Abs(by));
+            double clearance = dist - ob.Radius;
+            if (clearance < _minClearance)
+            {
+                _minClearance = clearance;
+            }
+
+            if (clearance <= 0)
+            {
+                _collided = true;
+            }
+        }
+    }
+
+    /// <summary>Distance from the body's front (or rear) to the nearest obstacle surface inside the corridor, mm; infinity if none. Under the lock.</summary>
+    private double SensorDistance(in State s, bool backward)
+    {
+        SimulatedVehicleOptions o = Options;
+        double cos = Math.Cos(s.Heading);
+        double sin = Math.Sin(s.Heading);
+        double origin = backward ? o.RearOverhang : o.Wheelbase + o.FrontOverhang;
+        double half = o.Width / 2;
+        double best = double.PositiveInfinity;
+        foreach (Obstacle ob in _obstacles)
+        {
+            double dx = ob.X - s.X;
+            double dy = ob.Y - s.Y;
+            double ahead = (dx * cos) + (dy * sin);
+            double side = Math.Abs((-dx * sin) + (dy * cos));
+            if (backward)
+            {
+                ahead = -ahead;
+            }
+
+            double r = ob.Radius;
+            if (side >= half + r)
+            {
+                continue; // outside the corridor
+            }
+
+            double outside = side - half;
+            double reach = outside <= 0 ? r : Math.Sqrt((r * r) - (outside * outside));
+            if (ahead + reach < origin)
+            {
+                continue; // wholly behind the sensor
+            }
+
+            best = Math.Min(best, Math.Max(0, ahead - reach - origin));
+        }
+
+        return best;
+    }
+
+    /// <summary>The integrated state: rear-axle centre, heading (unwrapped), wheel speed, steering angle, odometer.</summary>
+    private readonly record struct State(double X, double Y, double Heading, double V, double Delta, double Odometer);
+
+    /// <summary>Seeded standard normal numbers by the Box–Muller transform.</summary>
+    private sealed class Gaussian(int seed)
+    {
+#pragma warning disable CA5394 // Simulation noise, not security: a seeded generator is the point.
+        private readonly Random _random = new(seed);
+#pragma warning restore CA5394
+
+        private double _spare;
+        private bool _hasSpare;
+
+        public double Next()
+        {
+            if (_hasSpare)
+            {
+                _hasSpare = false;
+                return _spare;
+            }
+
+#pragma warning disable CA5394
+            double u1 = 1.0 - _random.NextDouble(); // (0, 1]
+            double u2 = _random.NextDouble();
+#pragma warning restore CA5394
+            double r = Math.Sqrt(-2.0 * Math.Log(u1));
+            double a = 2.0 * Math.PI * u2;
+            _spare = r * Math.Sin(a);
+            _hasSpare = true;
+            return r * Math.Cos(a);
+        }
+    }
+}
+
+/// <summary>The true state of a <see cref="SimulatedVehicle"/> at one instant, for tests and plots.</summary>
+/// <param name="Timestamp">When, on the vehicle's clock, ns.</param>
+/// <param name="X">Rear-axle centre, X, mm.</param>
+/// <param name="Y">Rear-axle centre, Y, mm.</param>
+/// <param name="Heading">rad, within ±π.</param>
+/// <param name="Speed">Actual drive-wheel speed, mm/s.</param>
+/// <param name="SteeringAngle">Actual steering angle, rad.</param>
+/// <param name="Odometer">Distance travelled by the reference point, mm.</param>
+/// <param name="CommandedSpeed">The wheel speed commanded, mm/s.</param>
+/// <param name="CommandedAngle">The steering angle commanded, rad.</param>
+public readonly record struct SimulatedVehicleState(
+    long Timestamp,
+    double X,
+    double Y,
+    double Heading,
+    double Speed,
+    double SteeringAngle,
+    double Odometer,
+    double CommandedSpeed,
+    double CommandedAngle);
