@@ -279,6 +279,9 @@ public sealed class SimulatedVehicle : PilotBase
     /// <returns>rad.</returns>
     public override double ReadSteeringAngle() => Snapshot().SteeringAngle;
 
+    /// <summary>The simulated wheelbase, <see cref="SimulatedVehicleOptions.Wheelbase"/>.</summary>
+    public override double Wheelbase => Options.Wheelbase;
+
     /// <summary>Brings the physics up to now with the commands still in force, before a command changes.</summary>
     protected internal override void BeforeCommandChange()
     {

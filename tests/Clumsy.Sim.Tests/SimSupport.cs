@@ -60,7 +60,6 @@ internal static class Sim
             dstX = dx,
             dstY = dy,
             basespeed = speed,
-            wheelbase = o.Wheelbase,
         }.Follow());
         int result = task.Wait();
         long endTicks = task.Statistics.Ticks;

@@ -92,10 +92,10 @@ public sealed class SteeringLineFollowing : MovementDefinition
     public double creepSpeed { get; init; } = 30;
 
     /// <summary>
-    /// Distance from the rear axle (the pose's reference point) to the steered wheel, mm. Default 1000
-    /// (the simulated vehicle's default); 100 – 20000.
+    /// Distance from the rear axle (the pose's reference point) to the steered wheel, mm; 100 – 20000.
+    /// Default: the pilot's <see cref="PilotBase.Wheelbase"/>.
     /// </summary>
-    public double wheelbase { get; init; } = 1000;
+    public double wheelbase { get; init; } = double.NaN;
 
     /// <summary>The movement sequence for <see cref="DriveTask"/>.</summary>
     /// <returns>A sequence that follows the line and ends standing at dst.</returns>
@@ -119,7 +119,10 @@ public sealed class SteeringLineFollowing : MovementDefinition
         RequireRange(lookahead, nameof(lookahead), 50, 20_000, "mm");
         RequireRange(goalTolerance, nameof(goalTolerance), 0.1, 500, "mm");
         RequireRange(creepSpeed, nameof(creepSpeed), 1, 1000, "mm/s");
-        RequireRange(wheelbase, nameof(wheelbase), 100, 20_000, "mm");
+        if (!double.IsNaN(wheelbase))
+        {
+            RequireRange(wheelbase, nameof(wheelbase), 100, 20_000, "mm");
+        }
         if (!(maxSteer >= 0.01 && maxSteer < Math.PI / 2))
         {
             throw new ArgumentOutOfRangeException(nameof(maxSteer), maxSteer, $"SteeringLineFollowing.maxSteer must be at least 0.01 rad and less than π/2 rad; it is {maxSteer}.");
@@ -137,7 +140,9 @@ public sealed class SteeringLineFollowing : MovementDefinition
 
         PilotBase pilot = ResolvePilot();
         var line = new Line(srcX, srcY, dx / length, dy / length, length);
-        return Bind(pilot, Run(pilot, line, new Tuning(this)));
+        double wb = double.IsNaN(wheelbase) ? pilot.Wheelbase : wheelbase;
+        RequireRange(wb, "wheelbase (from the pilot)", 100, 20_000, "mm");
+        return Bind(pilot, Run(pilot, line, new Tuning(this, wb)));
     }
 
     private static void RequireRange(double value, string name, double min, double max, string unit)
@@ -222,7 +227,7 @@ public sealed class SteeringLineFollowing : MovementDefinition
     private readonly record struct Line(double X0, double Y0, double Ux, double Uy, double Length);
 
     /// <summary>A snapshot of the tuning, taken when the sequence is made.</summary>
-    private sealed class Tuning(SteeringLineFollowing m)
+    private sealed class Tuning(SteeringLineFollowing m, double wheelbase)
     {
         public double BaseSpeed { get; } = m.basespeed;
 
@@ -238,6 +243,6 @@ public sealed class SteeringLineFollowing : MovementDefinition
 
         public double CreepSpeed { get; } = m.creepSpeed;
 
-        public double Wheelbase { get; } = m.wheelbase;
+        public double Wheelbase { get; } = wheelbase;
     }
 }

@@ -196,6 +196,12 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <returns>The latest reading; <c>Valid = false</c> when there is none.</returns>
     public abstract ObstacleReading ReadObstacle();
 
+    /// <summary>
+    /// The distance from the rear axle (the pose's reference point) to the steered drive wheel, mm,
+    /// which steering movements use unless told otherwise. Default 1000; override with the vehicle's geometry.
+    /// </summary>
+    public virtual double Wheelbase => 1000;
+
     /// <summary>Reads the measured steering angle of the first drive, in radians. Default: the commanded angle.</summary>
     /// <returns>rad.</returns>
     public virtual double ReadSteeringAngle() => DObject.Read().Angle;
