@@ -1,0 +1,300 @@
+using ClumsyCore;
+
+namespace ClumsyCore.Tests.Scheduling;
+
+/// <summary>The virtual clock on its own: advancing, ordering, signals, visitors and argument checks.</summary>
+public sealed class VirtualClockTests
+{
+    private static readonly TimeSpan JoinTimeout = TimeSpan.FromSeconds(30);
+
+    [Fact]
+    public void NewClock_StartsAtZero()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual();
+
+        Assert.Equal(0, clock.Timestamp);
+        Assert.Equal(TimeSpan.Zero, clock.Now);
+        Assert.True(clock.IsVirtual);
+        Assert.Equal(TimeSpan.Zero, clock.Spin);
+        Assert.Equal(0, clock.ParticipantCount);
+        Assert.Equal(0, clock.Advances);
+    }
+
+    [Fact]
+    public void Sleep_AdvancesExactly()
+    {
+        using var vt = new VirtualTime();
+
+        vt.Clock.Sleep(TimeSpan.FromTicks(137_123)); // 13.7123 ms
+        Assert.Equal(13_712_300, vt.Clock.Timestamp);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(20));
+        Assert.Equal(33_712_300, vt.Clock.Timestamp);
+        Assert.Equal(2, vt.Clock.Advances);
+
+        vt.Clock.Sleep(TimeSpan.Zero); // returns at once, time stays
+        Assert.Equal(33_712_300, vt.Clock.Timestamp);
+        Assert.Equal(2, vt.Clock.Advances);
+    }
+
+    [Fact]
+    public void ParticipantsWakingAtTheSameInstant_RunInRegistrationOrder()
+    {
+        using var vt = new VirtualTime();
+        var order = new List<(string Name, long At)>();
+        void Woke(string name)
+        {
+            lock (order)
+            {
+                order.Add((name, vt.Clock.Timestamp));
+            }
+        }
+
+        // All three are due at 10 ms, but they queue their deadlines in the reverse of their registration order.
+        var a = vt.Clock.StartThread("a", () =>
+        {
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(7));
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(3));
+            Woke("a");
+        });
+        var b = vt.Clock.StartThread("b", () =>
+        {
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(4));
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(6));
+            Woke("b");
+        });
+        var c = vt.Clock.StartThread("c", () =>
+        {
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(10));
+            Woke("c");
+        });
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(20));
+        JoinAll(a, b, c);
+
+        Assert.Equal([("a", VirtualTime.Ms(10)), ("b", VirtualTime.Ms(10)), ("c", VirtualTime.Ms(10))], order);
+    }
+
+    [Fact]
+    public void Signal_WakesAWaiterAtTheCurrentInstant_WithoutAdvancingTime()
+    {
+        using var vt = new VirtualTime();
+        ClockSignal signal = vt.Clock.CreateSignal();
+        ClockSignal done = vt.Clock.CreateSignal();
+        bool woken = false;
+        long wokeAt = -1;
+        var waiter = vt.Clock.StartThread("waiter", () =>
+        {
+            woken = vt.Clock.WaitUntil(vt.Clock.Timestamp + VirtualTime.Ms(1000), signal);
+            wokeAt = vt.Clock.Timestamp;
+            done.Set();
+        });
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(5));
+        long advances = vt.Clock.Advances;
+        signal.Set();
+        Assert.True(signal.IsSet);
+        Assert.Equal(VirtualTime.Ms(5), vt.Clock.Timestamp);
+        vt.Clock.Wait(done);
+        JoinAll(waiter);
+
+        Assert.True(woken);
+        Assert.Equal(VirtualTime.Ms(5), wokeAt);
+        Assert.Equal(VirtualTime.Ms(5), vt.Clock.Timestamp);
+        Assert.Equal(advances, vt.Clock.Advances);
+    }
+
+    [Fact]
+    public void SetSignal_StaysSetUntilReset_AndWaitsDoNotConsumeIt()
+    {
+        using var vt = new VirtualTime();
+        ClockSignal signal = vt.Clock.CreateSignal();
+        signal.Set();
+
+        Assert.True(vt.Clock.WaitUntil(VirtualTime.Ms(50), signal));
+        Assert.True(vt.Clock.WaitUntil(VirtualTime.Ms(50), signal));
+        Assert.Equal(0, vt.Clock.Timestamp);
+
+        signal.Reset();
+        Assert.False(signal.IsSet);
+        Assert.False(vt.Clock.WaitUntil(VirtualTime.Ms(50), signal));
+        Assert.Equal(VirtualTime.Ms(50), vt.Clock.Timestamp);
+    }
+
+    [Fact]
+    public void WaitUntil_PastDeadline_ReturnsFalseAtOnce()
+    {
+        using var vt = new VirtualTime();
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(10));
+        long advances = vt.Clock.Advances;
+        ClockSignal unset = vt.Clock.CreateSignal();
+        ClockSignal set = vt.Clock.CreateSignal();
+        set.Set();
+
+        Assert.False(vt.Clock.WaitUntil(VirtualTime.Ms(5), null));
+        Assert.False(vt.Clock.WaitUntil(VirtualTime.Ms(10), null)); // now is not in the future either
+        Assert.False(vt.Clock.WaitUntil(VirtualTime.Ms(5), unset));
+        Assert.True(vt.Clock.WaitUntil(VirtualTime.Ms(5), set)); // the signal is checked first
+
+        Assert.Equal(VirtualTime.Ms(10), vt.Clock.Timestamp);
+        Assert.Equal(advances, vt.Clock.Advances);
+    }
+
+    [Fact]
+    public void NonParticipant_Sleep_AloneOnTheClock_AdvancesExactly()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual();
+
+        clock.Sleep(TimeSpan.FromMilliseconds(7)); // this thread is a visitor for the length of the wait
+
+        Assert.Equal(VirtualTime.Ms(7), clock.Timestamp);
+        Assert.Equal(0, clock.ParticipantCount);
+    }
+
+    [Fact]
+    public void NonParticipant_Sleep_BesideAParticipant_WakesAtItsDeadline()
+    {
+        using var vt = new VirtualTime();
+        var visitor = new Thread(() => vt.Clock.Sleep(TimeSpan.FromMilliseconds(7))) { IsBackground = true, Name = "visitor" };
+        visitor.Start();
+
+        // This thread holds time at 0 until the visitor is parked (it counts as a participant while it waits).
+        Assert.True(SpinWait.SpinUntil(() => vt.Clock.ParticipantCount == 2, JoinTimeout));
+        Assert.Equal(0, vt.Clock.Timestamp);
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(6));
+        Assert.Equal(2, vt.Clock.ParticipantCount); // still waiting at 6 ms
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(2));
+        Assert.Equal(1, vt.Clock.ParticipantCount); // woke at 7 ms and left
+        Assert.Equal(3, vt.Clock.Advances); // 0 -> 6 -> 7 -> 8
+        JoinAll(visitor);
+    }
+
+    [Fact]
+    public void TimeDoesNotAdvance_WhileAParticipantIsBusyOutsideTheClock()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual(); // after the setup, this thread does not take part: it only watches
+        using var busyRunning = new ManualResetEventSlim(false);
+        using var release = new ManualResetEventSlim(false);
+        long waiterWokeAt = -1;
+        long busyAfterRelease = -1;
+
+        // This thread holds time while both register, then leaves. The waiter, registered first, runs
+        // first and parks on a deadline; then the busy one gets the baton.
+        Thread waiter;
+        Thread busy;
+        using (clock.Participate("setup"))
+        {
+            waiter = clock.StartThread("waiter", () =>
+            {
+                clock.Sleep(TimeSpan.FromMilliseconds(10));
+                waiterWokeAt = clock.Timestamp;
+            });
+            busy = clock.StartThread("busy", () =>
+            {
+                busyRunning.Set();
+                release.Wait(); // blocked outside the clock
+                busyAfterRelease = clock.Timestamp;
+            });
+        }
+
+        Assert.True(busyRunning.Wait(JoinTimeout));
+        Assert.Equal(0, clock.Timestamp); // the waiter is parked at 10 ms, but the busy participant holds time
+        Assert.Equal(0, clock.Advances);
+        Assert.Equal(-1, Volatile.Read(ref waiterWokeAt));
+        release.Set();
+        JoinAll(busy, waiter);
+
+        Assert.Equal(0, busyAfterRelease);
+        Assert.Equal(VirtualTime.Ms(10), waiterWokeAt);
+        Assert.Equal(VirtualTime.Ms(10), clock.Timestamp);
+        Assert.Equal(0, clock.ParticipantCount);
+    }
+
+    [Fact]
+    public void Participate_TwiceOnOneThread_IsANoOpScope()
+    {
+        using var vt = new VirtualTime();
+        Assert.Equal(1, vt.Clock.ParticipantCount);
+
+        IDisposable inner = vt.Clock.Participate("again");
+        Assert.Equal(1, vt.Clock.ParticipantCount);
+        inner.Dispose();
+        inner.Dispose();
+
+        Assert.Equal(1, vt.Clock.ParticipantCount); // the outer participation is intact
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(3));
+        Assert.Equal(VirtualTime.Ms(3), vt.Clock.Timestamp);
+    }
+
+    [Fact]
+    public void Participate_InASecondVirtualClock_ThrowsInvalidOperation()
+    {
+        using var vt = new VirtualTime();
+        VirtualClock other = DriveClock.CreateVirtual();
+
+        Assert.Throws<InvalidOperationException>(() => other.Participate("second"));
+        Assert.Equal(0, other.ParticipantCount);
+    }
+
+    [Fact]
+    public void Participate_ScopeEnded_LeavesTheClock()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual();
+        using (clock.Participate("scope"))
+        {
+            Assert.Equal(1, clock.ParticipantCount);
+        }
+
+        Assert.Equal(0, clock.ParticipantCount);
+    }
+
+    [Fact]
+    public void SignalFromAnotherClock_ThrowsArgument()
+    {
+        using var vt = new VirtualTime();
+        ClockSignal foreignVirtual = DriveClock.CreateVirtual().CreateSignal();
+        ClockSignal foreignReal = DriveClock.RealTime.CreateSignal();
+
+        Assert.Equal("signal", Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(VirtualTime.Ms(5), foreignVirtual)).ParamName);
+        Assert.Equal("signal", Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(VirtualTime.Ms(5), foreignReal)).ParamName);
+        Assert.Equal("signal", Assert.Throws<ArgumentException>(() => vt.Clock.Wait(foreignVirtual)).ParamName);
+        Assert.Equal(0, vt.Clock.Timestamp);
+    }
+
+    [Fact]
+    public void WaitUntil_ForeverWithoutSignal_ThrowsArgument()
+    {
+        using var vt = new VirtualTime();
+
+        var ex = Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(long.MaxValue, null));
+
+        Assert.Equal("deadline", ex.ParamName);
+    }
+
+    [Fact]
+    public void Wait_NullSignal_ThrowsArgumentNull()
+    {
+        using var vt = new VirtualTime();
+
+        Assert.Equal("signal", Assert.Throws<ArgumentNullException>(() => vt.Clock.Wait(null!)).ParamName);
+    }
+
+    [Fact]
+    public void Sleep_Negative_ThrowsArgumentOutOfRange()
+    {
+        using var vt = new VirtualTime();
+
+        var ex = Assert.Throws<ArgumentOutOfRangeException>(() => vt.Clock.Sleep(TimeSpan.FromTicks(-1)));
+
+        Assert.Equal("duration", ex.ParamName);
+        Assert.Equal(0, vt.Clock.Timestamp);
+    }
+
+    private static void JoinAll(params Thread[] threads)
+    {
+        foreach (Thread t in threads)
+        {
+            Assert.True(t.Join(JoinTimeout), $"{t.Name} did not end");
+        }
+    }
+}
