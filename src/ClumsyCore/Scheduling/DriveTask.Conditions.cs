@@ -126,28 +126,14 @@ public sealed partial class DriveTask
     /// <summary>Polls every live condition once per tick slot until the task stops.</summary>
     private void PollConditions()
     {
-        long period = _periodNs;
-        long t0 = _t0;
         long lastSlot = -1;
         while (true)
         {
             _conditionWake.Reset();
-            int n;
-            lock (_lock)
+            int n = SnapshotLiveConditions();
+            if (n < 0)
             {
-                if (_state != (int)DriveTaskState.Running)
-                {
-                    return;
-                }
-
-                n = 0;
-                foreach (ConditionEntry c in _conditions)
-                {
-                    if (!c.Ended)
-                    {
-                        _pollBuffer[n++] = c;
-                    }
-                }
+                return;
             }
 
             if (n == 0)
@@ -156,9 +142,8 @@ public sealed partial class DriveTask
                 continue;
             }
 
-            long now = _clock.Timestamp;
-            long slot = Math.Max(lastSlot + 1, ((now - t0) + period - 1) / period);
-            if (_clock.WaitUntil(t0 + (slot * period), _conditionWake))
+            long slot = NextConditionSlot(lastSlot);
+            if (_clock.WaitUntil(_t0 + (slot * _periodNs), _conditionWake))
             {
                 continue;
             }
@@ -177,6 +162,33 @@ public sealed partial class DriveTask
             }
         }
     }
+
+    /// <summary>Copies the live conditions into the poll buffer; -1 once the task is stopping.</summary>
+    private int SnapshotLiveConditions()
+    {
+        lock (_lock)
+        {
+            if (_state != (int)DriveTaskState.Running)
+            {
+                return -1;
+            }
+
+            int n = 0;
+            foreach (ConditionEntry c in _conditions)
+            {
+                if (!c.Ended)
+                {
+                    _pollBuffer[n++] = c;
+                }
+            }
+
+            return n;
+        }
+    }
+
+    /// <summary>The first tick slot at or after now and after <paramref name="lastSlot"/>.</summary>
+    private long NextConditionSlot(long lastSlot) =>
+        Math.Max(lastSlot + 1, ((_clock.Timestamp - _t0) + _periodNs - 1) / _periodNs);
 
     /// <summary>Polls the first <paramref name="n"/> buffered conditions; false once the task is stopping.</summary>
     private bool PollRound(int n)

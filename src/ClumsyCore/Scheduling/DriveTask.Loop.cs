@@ -38,63 +38,77 @@ public sealed partial class DriveTask
     /// <summary>Ticks until the movement ends, throws, or the task is stopped.</summary>
     private void RunTicks()
     {
-        IEnumerator<bool> movement = _movement!;
-        long period = _periodNs;
-        long t0 = _t0;
         long k = 0;
         while (true)
         {
-            long deadline = t0 + (k * period);
+            long deadline = _t0 + (k * _periodNs);
             if (_clock.WaitUntil(deadline, _interrupt) || _state != (int)DriveTaskState.Running)
             {
                 return;
             }
 
-            long start = _clock.Timestamp;
-            bool more;
-            try
+            if (!TickOnce(ref k))
             {
-                more = movement.MoveNext();
-            }
-            catch (Exception ex)
-            {
-                _stats.RecordTick(k, start - deadline, _clock.Timestamp - start);
-                TryStop(StopReason.Faulted, -1, ex, $"the movement threw on tick {k}");
                 return;
             }
-
-            long end = _clock.Timestamp;
-            Volatile.Write(ref _lastCycle, end);
-            _stats.RecordTick(k, start - deadline, end - start);
-            DriveTaskTelemetry.Ticks.Add(1);
-            if (k > 0 && DriveTaskTelemetry.Lateness.Enabled)
-            {
-                DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e3);
-            }
-
-            if (!more)
-            {
-                if (k == 0)
-                {
-                    DriveTaskTelemetry.NeverYielded(_logger, Name);
-                }
-
-                TryStop(StopReason.Completed, 0, null, "the movement ended");
-                return;
-            }
-
-            long next = k + 1;
-            long nextDeadline = t0 + (next * period);
-            if (end > nextDeadline)
-            {
-                // Overran: resume at the first slot at or after now, in phase; no catch-up burst.
-                long slot = ((end - t0) + period - 1) / period;
-                OnOverrun(k, end - nextDeadline, slot - next, end);
-                next = slot;
-            }
-
-            k = next;
         }
+    }
+
+    /// <summary>
+    /// Runs tick <paramref name="k"/>, whose deadline has come: one <c>MoveNext()</c>, statistics,
+    /// and the next tick's index (the next slot in phase after an overrun). Returns false when the
+    /// movement ended or threw (the stop is already decided).
+    /// </summary>
+    private bool TickOnce(ref long k)
+    {
+        long period = _periodNs;
+        long t0 = _t0;
+        long deadline = t0 + (k * period);
+        long start = _clock.Timestamp;
+        bool more;
+        try
+        {
+            more = _movement!.MoveNext();
+        }
+        catch (Exception ex)
+        {
+            _stats.RecordTick(k, start - deadline, _clock.Timestamp - start);
+            TryStop(StopReason.Faulted, -1, ex, $"the movement threw on tick {k}");
+            return false;
+        }
+
+        long end = _clock.Timestamp;
+        Volatile.Write(ref _lastCycle, end);
+        _stats.RecordTick(k, start - deadline, end - start);
+        DriveTaskTelemetry.Ticks.Add(1);
+        if (k > 0 && DriveTaskTelemetry.Lateness.Enabled)
+        {
+            DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e3);
+        }
+
+        if (!more)
+        {
+            if (k == 0)
+            {
+                DriveTaskTelemetry.NeverYielded(_logger, Name);
+            }
+
+            TryStop(StopReason.Completed, 0, null, "the movement ended");
+            return false;
+        }
+
+        long next = k + 1;
+        long nextDeadline = t0 + (next * period);
+        if (end > nextDeadline)
+        {
+            // Overran: resume at the first slot at or after now, in phase; no catch-up burst.
+            long slot = ((end - t0) + period - 1) / period;
+            OnOverrun(k, end - nextDeadline, slot - next, end);
+            next = slot;
+        }
+
+        k = next;
+        return true;
     }
 
     private void OnOverrun(long tick, long overByNs, long missedSlots, long now)
