@@ -3,6 +3,9 @@ namespace ClumsyCore;
 /// <content>DoUntil: stop conditions polled every tick on their own thread.</content>
 public sealed partial class DriveTask
 {
+    /// <summary>Whether the conditions' work was started on the shared scheduler. Under <see cref="_lock"/>.</summary>
+    private bool _conditionsStarted;
+
     /// <summary>The conditions polled this round (reused; grows only when conditions are added).</summary>
     private ConditionEntry[] _pollBuffer = new ConditionEntry[4];
 
@@ -59,7 +62,16 @@ public sealed partial class DriveTask
                     Array.Resize(ref _pollBuffer, _conditions.Count * 2);
                 }
 
-                if (_conditionThread is null)
+                if (_scheduler is not null)
+                {
+                    startThread = _conditionsStarted is false;
+                    if (startThread)
+                    {
+                        _pendingWorkers++;
+                        _conditionsStarted = true;
+                    }
+                }
+                else if (_conditionThread is null)
                 {
                     startThread = true;
                     _pendingWorkers++;
@@ -79,7 +91,11 @@ public sealed partial class DriveTask
             throw refusal;
         }
 
-        if (startThread)
+        if (_scheduler is not null)
+        {
+            WakeSharedConditions(startThread);
+        }
+        else if (startThread)
         {
             _conditionThread!.Start();
         }

@@ -66,6 +66,9 @@ public sealed partial class DriveTask
     /// <summary>The priority the loop thread asks for.</summary>
     private readonly DriveThreadPriority _priorityAsked;
 
+    /// <summary>The shared scheduler to run on, or null for dedicated threads.</summary>
+    private readonly DriveTaskScheduler? _scheduler;
+
     /// <summary>Set when the task starts stopping: wakes the loop thread.</summary>
     private readonly ClockSignal _interrupt;
 
@@ -150,7 +153,15 @@ public sealed partial class DriveTask
                 nameof(options));
         }
 
-        _clock = options.Clock ?? listener?.Clock ?? DriveClock.RealTime;
+        _clock = options.Clock ?? listener?.Clock ?? options.Scheduler?.Clock ?? DriveClock.RealTime;
+        if (options.Scheduler is { } scheduler && !ReferenceEquals(scheduler.Clock, _clock))
+        {
+            throw new ArgumentException(
+                $"DriveTask '{Name}': the scheduler '{scheduler.Name}' runs on another clock than the task's; give it the vehicle's clock.",
+                nameof(options));
+        }
+
+        _scheduler = options.Scheduler;
         TimeSpan interval = options.Interval ?? TimeSpan.FromMilliseconds(Configuration.conf.DriveTaskInterval);
         if (interval < TimeSpan.FromMicroseconds(50) || interval > TimeSpan.FromSeconds(1))
         {
@@ -369,6 +380,7 @@ public sealed partial class DriveTask
     public int Wait()
     {
         ThrowIfOwnThread(nameof(Wait));
+        ThrowIfSharedWorkerThread(nameof(Wait));
         _clock.Wait(_completed);
         _loopThread?.Join();
         Thread? conditionThread;
@@ -424,6 +436,12 @@ public sealed partial class DriveTask
         }
 
         DriveTaskTelemetry.TaskStarted();
+        if (_scheduler is not null)
+        {
+            StartShared(_scheduler);
+            return;
+        }
+
         _loopParticipant = _clock.AddParticipant(Name);
         _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
         {
@@ -472,6 +490,7 @@ public sealed partial class DriveTask
         NotifyStopping(reason);
         _interrupt.Set();
         _conditionWake.Set();
+        WakeSharedForStop();
         return true;
     }
 
@@ -550,6 +569,7 @@ public sealed partial class DriveTask
 
     private void Finish()
     {
+        _worker?.Forget(this);
         if (_movement is not null)
         {
             s_running.TryRemove(_movement, out _);

@@ -27,6 +27,12 @@ public sealed class DriveTaskOptions
     /// <summary>The priority the loop thread asks the operating system for. Default: <see cref="DriveThreadPriority.Raised"/>.</summary>
     public DriveThreadPriority Priority { get; init; } = DriveThreadPriority.Raised;
 
+    /// <summary>
+    /// A shared scheduler to run on instead of dedicated threads (for fleets and large simulations);
+    /// its clock must be the task's. Default: null, a thread per task and one for its conditions.
+    /// </summary>
+    public DriveTaskScheduler? Scheduler { get; init; }
+
     /// <summary>The pilot to report to, overriding the movement's; set by the pilot layer.</summary>
     internal IDriveTaskListener? Listener { get; init; }
 }

@@ -1,0 +1,203 @@
+namespace ClumsyCore;
+
+/// <content>Running on a shared <see cref="DriveTaskScheduler"/> instead of dedicated threads.</content>
+public sealed partial class DriveTask
+{
+    /// <summary>The shared worker this task runs on, or null for dedicated threads.</summary>
+    private DriveTaskScheduler.Worker? _worker;
+
+    /// <summary>The movement's work on the shared worker.</summary>
+    private MovementWork? _movementWork;
+
+    /// <summary>The conditions' work on the shared worker, once a condition was added.</summary>
+    private ConditionWork? _conditionWork;
+
+    /// <summary>The next tick index of the movement on a shared worker (worker thread only).</summary>
+    private long _sharedTick;
+
+    /// <summary>The scheduler this task runs on, or null when it has its own threads.</summary>
+    public DriveTaskScheduler? Scheduler { get; private set; }
+
+    /// <summary>Starts the movement on the shared scheduler (instead of a thread).</summary>
+    private void StartShared(DriveTaskScheduler scheduler)
+    {
+        Scheduler = scheduler;
+        _worker = scheduler.Assign();
+        _movementWork = new MovementWork(this);
+        _worker.Add(_movementWork, _t0);
+    }
+
+    /// <summary>Adds (or wakes) the conditions' work on the shared worker. Call outside the lock.</summary>
+    private void WakeSharedConditions(bool first)
+    {
+        if (first)
+        {
+            Volatile.Write(ref _conditionWork, new ConditionWork(this));
+        }
+
+        _worker!.Urgent(Volatile.Read(ref _conditionWork)!);
+    }
+
+    /// <summary>After a stop was decided: have the shared worker wind the task up now.</summary>
+    private void WakeSharedForStop()
+    {
+        if (_worker is null)
+        {
+            return;
+        }
+
+        _worker.Urgent(_movementWork!);
+        if (Volatile.Read(ref _conditionWork) is { } c)
+        {
+            _worker.Urgent(c);
+        }
+    }
+
+    /// <summary>Throws when waiting would block the shared worker this task needs.</summary>
+    private void ThrowIfSharedWorkerThread(string what)
+    {
+        if (_worker is not null && _worker.IsCurrentThread)
+        {
+            throw new InvalidOperationException(
+                $"DriveTask '{Name}': {what}() was called on the shared scheduler worker that runs it, which would wait for itself forever.");
+        }
+    }
+
+    /// <summary>The movement's ticks on a shared worker.</summary>
+    private sealed class MovementWork(DriveTask task) : DriveTaskScheduler.Work(task, 0)
+    {
+        /// <summary>Whether the worker's priority has been recorded.</summary>
+        private bool _started;
+
+        public override long Run()
+        {
+            DriveTask t = Task;
+            t_current = t;
+            try
+            {
+                if (!_started)
+                {
+                    _started = true;
+                    t._stats.SetPriority(t._worker!.Granted);
+                }
+
+                if (t._state == (int)DriveTaskState.Running && t.TickOnce(ref t._sharedTick) && t._state == (int)DriveTaskState.Running)
+                {
+                    return t._t0 + (t._sharedTick * t._periodNs);
+                }
+            }
+            catch (Exception ex)
+            {
+                t.TryStop(StopReason.Faulted, -1, ex, "the DriveTask engine failed");
+            }
+            finally
+            {
+                t_current = null;
+            }
+
+            return Finish();
+        }
+
+        public override long Replan()
+        {
+            DriveTask t = Task;
+            return t._state == (int)DriveTaskState.Running ? t._t0 + (t._sharedTick * t._periodNs) : Finish();
+        }
+
+        private long Finish()
+        {
+            DriveTask t = Task;
+            t_current = t;
+            try
+            {
+                t.DisposeMovement();
+            }
+            finally
+            {
+                t_current = null;
+                t.WorkerDone();
+            }
+
+            return Finished;
+        }
+    }
+
+    /// <summary>The conditions' polls on a shared worker, on the movement's slots.</summary>
+    private sealed class ConditionWork(DriveTask task) : DriveTaskScheduler.Work(task, 1)
+    {
+        /// <summary>The last slot polled.</summary>
+        private long _lastSlot = -1;
+
+        /// <summary>The slot the pending deadline belongs to.</summary>
+        private long _plannedSlot = -1;
+
+        public override long Run()
+        {
+            DriveTask t = Task;
+            int n = t.SnapshotLiveConditions();
+            if (n < 0)
+            {
+                return Finish();
+            }
+
+            if (n == 0)
+            {
+                return Idle;
+            }
+
+            _lastSlot = _plannedSlot;
+            t_current = t;
+            bool goOn;
+            try
+            {
+                goOn = t.PollRound(n);
+            }
+            catch (Exception ex)
+            {
+                t.TryStop(StopReason.Faulted, -1, ex, "the DriveTask engine failed polling conditions");
+                goOn = false;
+            }
+            finally
+            {
+                t_current = null;
+            }
+
+            return goOn ? Replan() : Finish();
+        }
+
+        public override long Replan()
+        {
+            DriveTask t = Task;
+            int n = t.SnapshotLiveConditions();
+            if (n < 0)
+            {
+                return Finish();
+            }
+
+            if (n == 0)
+            {
+                return Idle;
+            }
+
+            _plannedSlot = t.NextConditionSlot(_lastSlot);
+            return t._t0 + (_plannedSlot * t._periodNs);
+        }
+
+        private long Finish()
+        {
+            DriveTask t = Task;
+            t_current = t;
+            try
+            {
+                t.DisposeConditions();
+            }
+            finally
+            {
+                t_current = null;
+                t.WorkerDone();
+            }
+
+            return Finished;
+        }
+    }
+}

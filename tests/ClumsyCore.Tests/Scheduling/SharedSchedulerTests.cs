@@ -1,0 +1,256 @@
+using ClumsyCore;
+using ClumsyCore.Tests.Pilot;
+
+namespace ClumsyCore.Tests.Scheduling;
+
+/// <summary>The end-of-task table and the tick schedule hold on a shared scheduler too.</summary>
+public sealed class SharedSchedulerTests
+{
+    private static DriveTaskOptions Shared(VirtualTime vt, DriveTaskScheduler s, double intervalMs = 20) =>
+        new() { Clock = vt.Clock, Interval = TimeSpan.FromMilliseconds(intervalMs), Scheduler = s };
+
+    [Fact]
+    public void NormalEnd_TicksAtExactDeadlinesAndDisposesOnce()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var probe = new Probe(vt.Clock);
+        var movement = new Counted(probe.Movement(5));
+
+        var task = DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s));
+        Assert.Equal(0, task.Wait());
+
+        Assert.Equal([0L, VirtualTime.Ms(20), VirtualTime.Ms(40), VirtualTime.Ms(60), VirtualTime.Ms(80)], probe.TickTimes);
+        Assert.Equal(1, movement.Disposed);
+        Assert.Equal(1, probe.FinallyRan);
+        Assert.Same(s, task.Scheduler);
+        Assert.Equal(GrantedPriority.Virtual, task.Statistics.Priority);
+        Assert.Equal(0, s.TaskCount);
+    }
+
+    [Fact]
+    public void ConditionFires_ReturnsLowestIdOfThatTickAndDisposesAll()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var probe = new Probe(vt.Clock);
+        var movement = new Counted(probe.Movement(1000));
+        var c1 = new Counted(probe.Condition(firesAt: 4));
+        var c2 = new Counted(probe.Condition(firesAt: 4));
+
+        var task = DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s));
+        task.DoUntil(c1, 9);
+        task.DoUntil(c2, 3);
+
+        Assert.Equal(3, task.Wait());
+        Assert.Equal(VirtualTime.Ms(80), vt.Clock.Timestamp);
+        Assert.Equal(5, movement.MoveNexts); // ticks 0..4; the conditions fired after tick 4's movement
+        Assert.All([movement, c1, c2], c => Assert.Equal(1, c.Disposed));
+    }
+
+    [Fact]
+    public void MovementThrows_RethrowsOriginal()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var probe = new Probe(vt.Clock);
+        var movement = new Counted(probe.Movement(100, i => { if (i == 3) { throw new InvalidDataException("tick 3"); } }));
+
+        var ex = Assert.Throws<InvalidDataException>(() => DriveTask.WaitDriveTask(movement, Shared(vt, s)));
+
+        Assert.Equal("tick 3", ex.Message);
+        Assert.Equal(1, movement.Disposed);
+    }
+
+    [Fact]
+    public void ConditionThrows_Rethrows()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var probe = new Probe(vt.Clock);
+        var movement = new Counted(probe.Movement(100));
+        var c = new Counted(probe.Condition(throwsAt: 2));
+        var task = DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s));
+        task.DoUntil(c);
+
+        Assert.Throws<InvalidDataException>(() => task.Wait());
+        Assert.Equal(1, movement.Disposed);
+        Assert.Equal(1, c.Disposed);
+    }
+
+    [Fact]
+    public void StopToken_ThrowsDriveStoppedAtThatInstant()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var probe = new Probe(vt.Clock);
+        var movement = new Counted(probe.Movement(1000));
+        var task = DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s));
+        vt.Clock.StartThread("stopper", () =>
+        {
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(70));
+            task.stopToken = true;
+        });
+
+        Assert.Throws<DriveStoppedException>(() => task.Wait());
+        Assert.Equal(VirtualTime.Ms(70), vt.Clock.Timestamp);
+        Assert.Equal(4, probe.TickTimes.Count);
+        Assert.Equal(1, movement.Disposed);
+    }
+
+    [Fact]
+    public void Overrun_KeepsPhase()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var probe = new Probe(vt.Clock);
+        var movement = probe.Movement(8, i => { if (i == 2) { vt.Clock.Sleep(TimeSpan.FromMilliseconds(50)); } });
+
+        var task = DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s));
+        task.Wait();
+
+        Assert.Equal([0L, 20, 40, 100, 120, 140, 160, 180], probe.TickTimes.Select(t => t / 1_000_000));
+        Assert.Equal(1, task.Statistics.Overruns);
+        Assert.Equal(2, task.Statistics.MissedSlots); // the slots at 60 and 80 ms
+    }
+
+    [Fact]
+    public void ThousandTasksOnOneWorker_AllEndAtTheirExactTimeDeterministically()
+    {
+        static long[] Run()
+        {
+            using var vt = new VirtualTime();
+            using var s = DriveTaskScheduler.Create(vt.Clock);
+            var tasks = new DriveTask[1000];
+            var ends = new long[1000];
+            for (int i = 0; i < tasks.Length; i++)
+            {
+                int n = 10 + (i % 37);
+                int idx = i;
+                IEnumerable<bool> M()
+                {
+                    for (int k = 0; k < n; k++)
+                    {
+                        yield return true;
+                    }
+
+                    ends[idx] = vt.Clock.Timestamp;
+                }
+
+                tasks[i] = DriveTask.WaitDriveTaskBegin(M(), Shared(vt, s));
+                if (i % 3 == 0)
+                {
+                    tasks[i].DoUntil(FiresAfter(n / 2), 1);
+                }
+            }
+
+            var results = tasks.Select(t => (long)t.Wait()).ToArray();
+            return [.. results, .. ends];
+        }
+
+        long[] a = Run();
+        long[] b = Run();
+
+        Assert.Equal(a, b);
+        for (int i = 0; i < 1000; i++)
+        {
+            int n = 10 + (i % 37);
+            Assert.Equal(i % 3 == 0 ? 1 : 0, a[i]);
+            if (i % 3 != 0)
+            {
+                Assert.Equal(VirtualTime.Ms(20L * n), a[1000 + i]);
+            }
+        }
+    }
+
+    [Fact]
+    public void Dispose_StopsRunningTasks()
+    {
+        using var vt = new VirtualTime();
+        var s = DriveTaskScheduler.Create(vt.Clock, workers: 2);
+        var probe = new Probe(vt.Clock);
+        var m1 = new Counted(probe.Movement(100000));
+        var m2 = new Counted(probe.Movement(100000));
+        var t1 = DriveTask.WaitDriveTaskBegin(m1, Shared(vt, s));
+        var t2 = DriveTask.WaitDriveTaskBegin(m2, Shared(vt, s));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(100));
+
+        s.Dispose();
+
+        Assert.Throws<DriveStoppedException>(() => t1.Wait());
+        Assert.Throws<DriveStoppedException>(() => t2.Wait());
+        Assert.Equal(1, m1.Disposed);
+        Assert.Equal(1, m2.Disposed);
+        Assert.Throws<ObjectDisposedException>(() => DriveTask.WaitDriveTaskBegin(probe.Movement(1), Shared(vt, s)));
+    }
+
+    [Fact]
+    public void SchedulerOnAnotherClock_IsRefused()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(DriveClock.CreateVirtual());
+        var movement = new Counted(new Probe(vt.Clock).Movement(1));
+
+        var ex = Assert.Throws<ArgumentException>(() => DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s)));
+
+        Assert.Contains("another clock", ex.Message, StringComparison.Ordinal);
+        Assert.Equal(0, movement.Enumerators);
+    }
+
+    [Fact]
+    public void WaitOnTheWorkerThread_FailsInsteadOfDeadlocking()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        DriveTask? other = null;
+        IEnumerable<bool> WaitsForOther()
+        {
+            yield return true;
+            other!.Wait(); // other runs on the same (only) worker
+            yield return true;
+        }
+
+        other = DriveTask.WaitDriveTaskBegin(new Probe(vt.Clock).Movement(10), Shared(vt, s));
+        var task = DriveTask.WaitDriveTaskBegin(WaitsForOther(), Shared(vt, s));
+
+        var ex = Assert.Throws<InvalidOperationException>(() => task.Wait());
+        Assert.Contains("shared scheduler worker", ex.Message, StringComparison.Ordinal);
+        Assert.Equal(0, other.Wait());
+    }
+
+    [Fact]
+    public void WatchdogOnSharedWorker_StopsAStalledMovementAndZeroesDrives()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        using var pilot = new TestPilot(vt.Clock, drives: 2);
+        pilot.Timeout = TimeSpan.FromMilliseconds(300);
+        IEnumerable<bool> Stalls()
+        {
+            for (int i = 0; ; i++)
+            {
+                pilot.DObject.Set(500, 0);
+                if (i == 3)
+                {
+                    vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+                }
+
+                yield return true;
+            }
+        }
+
+        var task = DriveTask.WaitDriveTaskBegin(PilotStopTests.Bound(pilot, Stalls()), Shared(vt, s));
+        var ex = Assert.Throws<DriveStoppedException>(() => task.Wait());
+
+        Assert.Equal(StopReason.Watchdog, ex.Reason);
+        Assert.True(pilot.AllDrivesZero());
+    }
+
+    private static IEnumerable<bool> FiresAfter(int polls)
+    {
+        for (int i = 0; ; i++)
+        {
+            yield return i >= polls;
+        }
+    }
+}
