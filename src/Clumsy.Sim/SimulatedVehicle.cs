@@ -87,6 +87,9 @@ public sealed class SimulatedVehicle : PilotBase
     /// <summary>Whether the obstacle sensor is failed.</summary>
     private volatile bool _sensorFailed;
 
+    /// <summary>What <see cref="ReadPose"/> returned last. Under <see cref="_lock"/>.</summary>
+    private Pose _lastPoseReading;
+
     /// <summary>Creates the vehicle at the options' start pose, standing still, and adds its drive "wheel".</summary>
     /// <param name="name">A name for logs and errors.</param>
     /// <param name="clock">The clock its DriveTasks, watchdog and physics run on.</param>
@@ -120,6 +123,21 @@ public sealed class SimulatedVehicle : PilotBase
         {
             SimulatedVehicleState s = Snapshot();
             return new Pose(s.X, s.Y, s.Heading, s.Timestamp);
+        }
+    }
+
+    /// <summary>
+    /// What <see cref="ReadPose"/> returned last (the pose a movement steered on), or the default pose
+    /// before the first reading. Reading it takes no noise sample, so it does not change the run.
+    /// </summary>
+    public Pose LastPoseReading
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _lastPoseReading;
+            }
         }
     }
 
@@ -242,7 +260,8 @@ public sealed class SimulatedVehicle : PilotBase
                 h += Options.HeadingNoise * _poseNoise.Next();
             }
 
-            return new Pose(x, y, Wrap(h), now);
+            _lastPoseReading = new Pose(x, y, Wrap(h), now);
+            return _lastPoseReading;
         }
     }
 

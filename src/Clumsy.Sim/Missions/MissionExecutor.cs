@@ -1,0 +1,371 @@
+using System.Globalization;
+using ClumsyCore;
+
+namespace Clumsy.Sim.Missions;
+
+/// <summary>
+/// Turns a mission's rows into <see cref="SimpleAgvInterface"/> rows of <see cref="QueueAction"/>s
+/// and runs each action on the queue's thread: one DriveTask per movement with its stop conditions
+/// (<c>DoUntil</c>), and, for a <c>line</c> with <c>onObstacle</c>, the wait for clearance and the
+/// re-planned rest of the segment.
+/// </summary>
+/// <remarks>
+/// <see cref="Validate"/> constructs every movement and condition once, so their own parameter checks
+/// run before anything moves. Every DriveTask started is kept for the statistics. The actions run one
+/// at a time on the queue's thread; the other members may be read from any thread.
+/// </remarks>
+internal sealed class MissionExecutor
+{
+    /// <summary>The line-following defaults, for tuning values a mission leaves out.</summary>
+    private static readonly SteeringLineFollowing s_line = new();
+
+    /// <summary>The SteerTo defaults.</summary>
+    private static readonly SteerTo s_steer = new();
+
+    /// <summary>The WaitForClearance defaults.</summary>
+    private static readonly WaitForClearance s_waitClear = new() { distClear = 1 };
+
+    /// <summary>The ObstacleCloseCheck defaults.</summary>
+    private static readonly ObstacleCloseCheck s_obstacle = new();
+
+    /// <summary>Guards <see cref="_tasks"/> and <see cref="_notes"/>.</summary>
+    private readonly Lock _lock = new();
+
+    /// <summary>Every DriveTask started, in order.</summary>
+    private readonly List<DriveTask> _tasks = [];
+
+    /// <summary>What happened in each action beyond its state, keyed by (row, action).</summary>
+    private readonly Dictionary<(int Row, int Action), List<string>> _notes = [];
+
+    /// <summary>The mission.</summary>
+    private readonly Mission _mission;
+
+    /// <summary>The vehicle.</summary>
+    private readonly SimulatedVehicle _vehicle;
+
+    /// <summary>The tick and stop recorder.</summary>
+    private readonly RunRecorder _recorder;
+
+    /// <summary>The part of the mission running now, for the progress display (null before the first and after the last).</summary>
+    private volatile ProgressPoint? _current;
+
+    /// <summary>Creates the executor.</summary>
+    /// <param name="mission">The mission.</param>
+    /// <param name="vehicle">The vehicle every movement drives.</param>
+    /// <param name="recorder">Where ticks and stops are recorded.</param>
+    public MissionExecutor(Mission mission, SimulatedVehicle vehicle, RunRecorder recorder)
+    {
+        _mission = mission;
+        _vehicle = vehicle;
+        _recorder = recorder;
+    }
+
+    /// <summary>The part of the mission running now, or null.</summary>
+    public ProgressPoint? Current => _current;
+
+    /// <summary>Every DriveTask started so far, in order.</summary>
+    public IReadOnlyList<DriveTask> Tasks
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _tasks.ToArray();
+            }
+        }
+    }
+
+    /// <summary>Constructs every movement and condition of the mission once (nothing runs), so their own checks run now.</summary>
+    /// <exception cref="MissionException">A parameter is refused; the message names the row, the action and the field.</exception>
+    public void Validate()
+    {
+        foreach ((RowSpec row, ActionSpec action) in _mission.AllActions)
+        {
+            var where = new MissionLocation(row.Index, row.Name, action.Index, action.Type);
+            Check(where, null, () => Movement(action));
+            foreach (ConditionSpec c in action.Until)
+            {
+                string prefix = Invariant($"until[{c.Index}].");
+                Check(where, prefix, () => Condition(c));
+            }
+
+            if (action is LineAction { OnObstacle: { } recovery })
+            {
+                Check(where, "onObstacle.waitClear.", () => Movement(recovery.WaitClear));
+            }
+        }
+    }
+
+    /// <summary>The queue row for <paramref name="row"/>: one named action per mission action.</summary>
+    /// <param name="row">The row.</param>
+    /// <returns>The actions.</returns>
+    public QueueAction[] BuildRow(RowSpec row) =>
+        [.. row.Actions.Select(a => new QueueAction(a.Name, () => Run(row, a)))];
+
+    /// <summary>What happened in an action beyond its state (obstacle stops, conditions that fired), or an empty list.</summary>
+    /// <param name="row">The row.</param>
+    /// <param name="action">The action.</param>
+    /// <returns>The notes, in order.</returns>
+    public IReadOnlyList<string> NotesOf(int row, int action)
+    {
+        lock (_lock)
+        {
+            return _notes.TryGetValue((row, action), out List<string>? list) ? list.ToArray() : [];
+        }
+    }
+
+    /// <summary>Marks the mission as over for the progress display.</summary>
+    public void Finished() => _current = null;
+
+    private static string Invariant(FormattableString s) => s.ToString(CultureInfo.InvariantCulture);
+
+    /// <summary>Runs <paramref name="construct"/>; a refused parameter becomes a <see cref="MissionException"/>.</summary>
+    private void Check(MissionLocation where, string? prefix, Func<IEnumerable<bool>> construct)
+    {
+        try
+        {
+            _ = construct();
+        }
+        catch (ArgumentException ex)
+        {
+            string? param = ex.ParamName;
+            string field = param switch
+            {
+                null => prefix?.TrimEnd('.') ?? string.Empty,
+                "timeout" when prefix is not null && prefix.StartsWith("until[", StringComparison.Ordinal) => prefix + "ms",
+                _ => prefix + param.Split(' ')[0],
+            };
+            throw new MissionException(_mission.Source, where.WithField(field.Length == 0 ? null : field), CleanMessage(ex), ex);
+        }
+    }
+
+    /// <summary>An argument exception's message without the "(Parameter 'x')" and "Actual value was" tails.</summary>
+    private static string CleanMessage(ArgumentException ex)
+    {
+        string m = ex.Message;
+        int at = m.IndexOf(" (Parameter '", StringComparison.Ordinal);
+        return (at >= 0 ? m[..at] : m).TrimEnd('.', ' ');
+    }
+
+    /// <summary>Runs one action on the queue's thread.</summary>
+    private void Run(RowSpec row, ActionSpec action)
+    {
+        if (action is LineAction line)
+        {
+            RunLine(row, line);
+            return;
+        }
+
+        int fired = RunTask(row, action, action.Type, Movement(action), action.Until);
+        if (fired > 0)
+        {
+            ConditionFired(row, action, action.Until[fired - 1]);
+        }
+    }
+
+    /// <summary>A line: follow it; on an obstacle stop with <c>onObstacle</c>, wait until clear and drive on from where the vehicle is.</summary>
+    private void RunLine(RowSpec row, LineAction line)
+    {
+        double sx = line.SrcX;
+        double sy = line.SrcY;
+        double length = Math.Sqrt(((line.DstX - sx) * (line.DstX - sx)) + ((line.DstY - sy) * (line.DstY - sy)));
+        double ux = (line.DstX - sx) / length;
+        double uy = (line.DstY - sy) / length;
+        double tolerance = line.GoalTolerance ?? s_line.goalTolerance;
+        string phase = "line";
+        int stops = 0;
+        while (true)
+        {
+            int fired = RunTask(row, line, phase, LineMovement(line, sx, sy), line.Until);
+            if (fired == 0)
+            {
+                return;
+            }
+
+            ConditionSpec condition = line.Until[fired - 1];
+            if (condition is not ObstacleCondition || line.OnObstacle is not { } recovery)
+            {
+                ConditionFired(row, line, condition);
+                return;
+            }
+
+            stops++;
+            if (stops > recovery.MaxStops)
+            {
+                throw new InvalidOperationException(Invariant(
+                    $"Row {row.Index} '{row.Name}', action {line.Index} ({line.Type}): stopped by an obstacle {stops} times; onObstacle.maxStops is {recovery.MaxStops}."));
+            }
+
+            long stoppedAt = _vehicle.Clock.Timestamp;
+            RunTask(row, line, Invariant($"waitClear #{stops}"), Movement(recovery.WaitClear), recovery.WaitClear.Until);
+            double waited = (_vehicle.Clock.Timestamp - stoppedAt) / 1e9;
+            if (!recovery.Resume)
+            {
+                Note(row, line, Invariant($"obstacle stop, clear after {waited:0.0} s, not resumed"));
+                return;
+            }
+
+            // Re-plan the rest of the segment from where the localisation says the vehicle is.
+            Pose p = _vehicle.ReadPose();
+            double remaining = ((line.DstX - p.X) * ux) + ((line.DstY - p.Y) * uy);
+            Note(row, line, Invariant($"obstacle stop #{stops} {remaining / 1000:0.00} m short of dst, clear after {waited:0.0} s, resumed"));
+            if (remaining <= tolerance)
+            {
+                return;
+            }
+
+            sx = p.X;
+            sy = p.Y;
+            phase = Invariant($"line (resumed #{stops})");
+        }
+    }
+
+    /// <summary>A condition that fired ended the action; with <c>"fail": true</c> it fails it.</summary>
+    private void ConditionFired(RowSpec row, ActionSpec action, ConditionSpec condition)
+    {
+        string what = condition switch
+        {
+            ObstacleCondition o => Invariant($"obstacle closer than {o.DistThres:0} mm"),
+            TimeoutCondition t => Invariant($"timeout after {t.Ms:0} ms"),
+            _ => condition.Type,
+        };
+        if (!condition.Fail)
+        {
+            Note(row, action, Invariant($"ended by until[{condition.Index}] ({what})"));
+            return;
+        }
+
+        string message = Invariant($"Row {row.Index} '{row.Name}', action {action.Index} ({action.Type}): stopped by until[{condition.Index}] ({what}), which has \"fail\": true.");
+        throw condition is TimeoutCondition ? new TimeoutException(message) : new InvalidOperationException(message);
+    }
+
+    /// <summary>Runs one movement as a DriveTask with its conditions and waits for it; records ticks and stops.</summary>
+    /// <returns>The DriveTask's <c>stopped_reason</c>: 0, or the id of the condition that fired.</returns>
+    private int RunTask(RowSpec row, ActionSpec action, string phase, IEnumerable<bool> movement, IReadOnlyList<ConditionSpec> until)
+    {
+        // Conditions are made before the task starts, so nothing can throw between its start and its Wait.
+        (int Id, ConditionSpec Spec, IEnumerable<bool> Sequence)[] conditions = [.. until.Select(c => (c.Id, c, Condition(c)))];
+        _current = new ProgressPoint(row.Index, row.Name, action.Index, action.Name, phase);
+        var options = new DriveTaskOptions { Name = Invariant($"row{row.Index}.{action.Index}.{phase}") };
+        DriveTask task = DriveTask.WaitDriveTaskBegin(_recorder.Wrap(movement, row.Index, action.Index, phase), options);
+        lock (_lock)
+        {
+            _tasks.Add(task);
+        }
+
+        foreach ((int id, _, IEnumerable<bool> sequence) in conditions)
+        {
+            if (!TryAddCondition(task, sequence, id))
+            {
+                break; // the movement ended before its conditions were all added
+            }
+        }
+
+        int result;
+        try
+        {
+            result = task.Wait();
+        }
+        catch (DriveStoppedException ex)
+        {
+            _recorder.MarkStop(row.Index, action.Index, StopKind.Stopped, ex.Reason == StopReason.Watchdog ? "watchdog" : ex.Reason.ToString());
+            throw;
+        }
+        catch (Exception)
+        {
+            _recorder.MarkStop(row.Index, action.Index, StopKind.Faulted, "exception");
+            throw;
+        }
+
+        if (result > 0)
+        {
+            ConditionSpec fired = conditions.First(c => c.Id == result).Spec;
+            _recorder.MarkStop(row.Index, action.Index, StopKind.Condition, fired.Type);
+        }
+
+        return result;
+    }
+
+    private static bool TryAddCondition(DriveTask task, IEnumerable<bool> condition, int id)
+    {
+        try
+        {
+            task.DoUntil(condition, id);
+            return true;
+        }
+        catch (InvalidOperationException) when (task.State != DriveTaskState.Running)
+        {
+            return false;
+        }
+    }
+
+    private void Note(RowSpec row, ActionSpec action, string note)
+    {
+        lock (_lock)
+        {
+            if (!_notes.TryGetValue((row.Index, action.Index), out List<string>? list))
+            {
+                _notes[(row.Index, action.Index)] = list = [];
+            }
+
+            list.Add(note);
+        }
+    }
+
+    /// <summary>The movement of an action (for a line: from its src).</summary>
+    private IEnumerable<bool> Movement(ActionSpec action) => action switch
+    {
+        LineAction l => LineMovement(l, l.SrcX, l.SrcY),
+        SteerAction s => new SteerTo
+        {
+            Pilot = _vehicle,
+            angle = s.Angle,
+            tolerance = s.Tolerance ?? s_steer.tolerance,
+            timeout = s.Timeout ?? s_steer.timeout,
+        }.Get(),
+        WaitAction w => new TimedWait { Pilot = _vehicle, duration = w.Duration }.Get(),
+        WaitClearAction c => new WaitForClearance
+        {
+            Pilot = _vehicle,
+            distClear = c.DistClear,
+            holdTime = c.HoldTime ?? s_waitClear.holdTime,
+            staleAfter = c.StaleAfter ?? s_waitClear.staleAfter,
+            timeout = c.Timeout ?? s_waitClear.timeout,
+        }.Get(),
+        StallAction s => new StallMovement { Pilot = _vehicle, speed = s.Speed, after = s.After, duration = s.Duration }.Get(),
+        FailAction f => new FailMovement { Pilot = _vehicle, message = f.Message, speed = f.Speed, after = f.After }.Get(),
+        _ => throw new InvalidOperationException($"Unknown action type '{action.Type}'."),
+    };
+
+    private IEnumerable<bool> LineMovement(LineAction l, double srcX, double srcY) => new SteeringLineFollowing
+    {
+        Pilot = _vehicle,
+        srcX = srcX,
+        srcY = srcY,
+        dstX = l.DstX,
+        dstY = l.DstY,
+        basespeed = l.BaseSpeed,
+        acceleration = l.Acceleration ?? s_line.acceleration,
+        deceleration = l.Deceleration ?? s_line.deceleration,
+        lookahead = l.Lookahead ?? s_line.lookahead,
+        maxSteer = l.MaxSteer ?? s_line.maxSteer,
+        goalTolerance = l.GoalTolerance ?? s_line.goalTolerance,
+        creepSpeed = l.CreepSpeed ?? s_line.creepSpeed,
+        wheelbase = l.Wheelbase ?? s_line.wheelbase,
+    }.Follow();
+
+    private IEnumerable<bool> Condition(ConditionSpec c) => c switch
+    {
+        ObstacleCondition o => new ObstacleCloseCheck { Pilot = _vehicle, distThres = o.DistThres, staleAfter = o.StaleAfter ?? s_obstacle.staleAfter }.Get(),
+        TimeoutCondition t => new TimeoutCheck { Pilot = _vehicle, timeout = t.Ms }.Get(),
+        _ => throw new InvalidOperationException($"Unknown condition type '{c.Type}'."),
+    };
+}
+
+/// <summary>The part of a mission running now.</summary>
+/// <param name="Row">The row's index.</param>
+/// <param name="RowName">The row's name.</param>
+/// <param name="Action">The action's index.</param>
+/// <param name="ActionName">The action's name.</param>
+/// <param name="Phase">The part of the action (<c>line</c>, <c>waitClear #1</c>, …).</param>
+internal sealed record ProgressPoint(int Row, string RowName, int Action, string ActionName, string Phase);

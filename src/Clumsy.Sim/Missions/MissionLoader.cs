@@ -1,0 +1,477 @@
+using System.Globalization;
+using System.Reflection;
+using System.Text.Json;
+
+namespace Clumsy.Sim.Missions;
+
+/// <summary>
+/// Reads a mission file (JSON) strictly into a <see cref="Mission"/>: size limit, syntax with line
+/// and position, nesting depth, then every object with its known keys, types and ranges. The first
+/// problem found is thrown as one <see cref="MissionException"/>.
+/// </summary>
+/// <remarks>
+/// What the movements check themselves (a line's speed limits, a wait's duration range, …) is
+/// checked by constructing them, in <see cref="MissionExecutor.Validate"/>, still before anything moves.
+/// </remarks>
+internal static class MissionLoader
+{
+    /// <summary>The largest mission file accepted, bytes.</summary>
+    public const int MaxBytes = 1024 * 1024;
+
+    /// <summary>The deepest nesting of objects and arrays accepted (the format itself needs 6).</summary>
+    public const int MaxDepth = 16;
+
+    /// <summary>The name the embedded default mission goes by in messages.</summary>
+    public const string DefaultMissionName = "(embedded) warehouse-loop.json";
+
+    /// <summary>The embedded default mission's resource name.</summary>
+    private const string DefaultResource = "Clumsy.Sim.Missions.warehouse-loop.json";
+
+    /// <summary>The default for <see cref="Mission.TimeLimitMs"/>: 10 minutes.</summary>
+    private const double DefaultTimeLimitMs = 600_000;
+
+    private static readonly string[] s_missionKeys = ["name", "description", "start", "vehicle", "obstacles", "timeLimit", "rows"];
+    private static readonly string[] s_startKeys = ["x", "y", "heading"];
+    private static readonly string[] s_obstacleKeys = ["name", "x", "y", "radius", "appearAt", "disappearAt"];
+    private static readonly string[] s_rowKeys = ["name", "actions"];
+    private static readonly string[] s_lineKeys =
+        ["type", "name", "until", "srcX", "srcY", "dstX", "dstY", "basespeed", "acceleration", "deceleration", "lookahead", "maxSteer", "goalTolerance", "creepSpeed", "wheelbase", "onObstacle"];
+
+    private static readonly string[] s_steerKeys = ["type", "name", "until", "angle", "tolerance", "timeout"];
+    private static readonly string[] s_waitKeys = ["type", "name", "until", "duration"];
+    private static readonly string[] s_waitClearKeys = ["type", "name", "until", "distClear", "holdTime", "staleAfter", "timeout"];
+    private static readonly string[] s_waitClearInnerKeys = ["distClear", "holdTime", "staleAfter", "timeout"];
+    private static readonly string[] s_stallKeys = ["type", "name", "until", "speed", "after", "duration"];
+    private static readonly string[] s_failKeys = ["type", "name", "until", "message", "speed", "after"];
+    private static readonly string[] s_onObstacleKeys = ["waitClear", "resume", "maxStops"];
+    private static readonly string[] s_obstacleConditionKeys = ["type", "distThres", "staleAfter", "fail"];
+    private static readonly string[] s_timeoutConditionKeys = ["type", "ms", "fail"];
+    private static readonly string[] s_actionTypes = ["line", "steer", "wait", "waitClear", "stall", "fail"];
+    private static readonly string[] s_conditionTypes = ["obstacle", "timeout"];
+
+    /// <summary>The vehicle options a mission may set: JSON key, property name, setter.</summary>
+    private static readonly (string Key, string Property, Func<SimulatedVehicleOptions, double, SimulatedVehicleOptions> Set)[] s_vehicleFields =
+    [
+        ("wheelbase", nameof(SimulatedVehicleOptions.Wheelbase), (o, v) => o with { Wheelbase = v }),
+        ("width", nameof(SimulatedVehicleOptions.Width), (o, v) => o with { Width = v }),
+        ("frontOverhang", nameof(SimulatedVehicleOptions.FrontOverhang), (o, v) => o with { FrontOverhang = v }),
+        ("rearOverhang", nameof(SimulatedVehicleOptions.RearOverhang), (o, v) => o with { RearOverhang = v }),
+        ("maxSpeed", nameof(SimulatedVehicleOptions.MaxSpeed), (o, v) => o with { MaxSpeed = v }),
+        ("maxAcceleration", nameof(SimulatedVehicleOptions.MaxAcceleration), (o, v) => o with { MaxAcceleration = v }),
+        ("maxDeceleration", nameof(SimulatedVehicleOptions.MaxDeceleration), (o, v) => o with { MaxDeceleration = v }),
+        ("maxSteeringAngle", nameof(SimulatedVehicleOptions.MaxSteeringAngle), (o, v) => o with { MaxSteeringAngle = v }),
+        ("maxSteeringRate", nameof(SimulatedVehicleOptions.MaxSteeringRate), (o, v) => o with { MaxSteeringRate = v }),
+        ("speedLag", nameof(SimulatedVehicleOptions.SpeedLag), (o, v) => o with { SpeedLag = v }),
+        ("standstillSpeed", nameof(SimulatedVehicleOptions.StandstillSpeed), (o, v) => o with { StandstillSpeed = v }),
+        ("steeringLag", nameof(SimulatedVehicleOptions.SteeringLag), (o, v) => o with { SteeringLag = v }),
+        ("poseNoise", nameof(SimulatedVehicleOptions.PoseNoise), (o, v) => o with { PoseNoise = v }),
+        ("headingNoise", nameof(SimulatedVehicleOptions.HeadingNoise), (o, v) => o with { HeadingNoise = v }),
+        ("obstacleSensorRange", nameof(SimulatedVehicleOptions.ObstacleSensorRange), (o, v) => o with { ObstacleSensorRange = v }),
+        ("obstacleSensorNoise", nameof(SimulatedVehicleOptions.ObstacleSensorNoise), (o, v) => o with { ObstacleSensorNoise = v }),
+        ("physicsStep", nameof(SimulatedVehicleOptions.PhysicsStep), (o, v) => o with { PhysicsStep = v }),
+    ];
+
+    /// <summary>The JSON keys of the vehicle object: the options above and the seed.</summary>
+    private static readonly string[] s_vehicleKeys = [.. s_vehicleFields.Select(f => f.Key), "seed"];
+
+    /// <summary>Reads and checks the mission file at <paramref name="path"/>.</summary>
+    /// <param name="path">The file.</param>
+    /// <returns>The mission.</returns>
+    /// <exception cref="MissionException">The file is missing, unreadable, too large or wrong.</exception>
+    public static Mission LoadFile(string path)
+    {
+        ArgumentException.ThrowIfNullOrWhiteSpace(path);
+        byte[] bytes;
+        try
+        {
+            var info = new FileInfo(path);
+            if (!info.Exists)
+            {
+                throw new MissionException(path, MissionLocation.File, "the file does not exist");
+            }
+
+            if (info.Length > MaxBytes)
+            {
+                throw TooLarge(path, info.Length);
+            }
+
+            bytes = File.ReadAllBytes(path);
+        }
+        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
+        {
+            throw new MissionException(path, MissionLocation.File, $"the file cannot be read ({ex.Message})", ex);
+        }
+
+        return Parse(path, bytes);
+    }
+
+    /// <summary>Reads the embedded default mission.</summary>
+    /// <returns>The mission.</returns>
+    public static Mission LoadDefault() => Parse(DefaultMissionName, DefaultMissionBytes());
+
+    /// <summary>The embedded default mission's bytes.</summary>
+    /// <returns>The file's content.</returns>
+    public static byte[] DefaultMissionBytes()
+    {
+        using Stream stream = Assembly.GetExecutingAssembly().GetManifestResourceStream(DefaultResource)
+            ?? throw new InvalidOperationException($"The embedded default mission '{DefaultResource}' is missing from the assembly.");
+        using var copy = new MemoryStream();
+        stream.CopyTo(copy);
+        return copy.ToArray();
+    }
+
+    /// <summary>Parses and checks a mission from its bytes.</summary>
+    /// <param name="file">The file's name, for errors.</param>
+    /// <param name="bytes">The content (UTF-8; a byte order mark is allowed).</param>
+    /// <returns>The mission.</returns>
+    /// <exception cref="MissionException">The content is too large or wrong.</exception>
+    public static Mission Parse(string file, ReadOnlySpan<byte> bytes)
+    {
+        if (bytes.Length > MaxBytes)
+        {
+            throw TooLarge(file, bytes.Length);
+        }
+
+        if (bytes.StartsWith("\xEF\xBB\xBF"u8))
+        {
+            bytes = bytes[3..];
+        }
+
+        CheckSyntaxAndDepth(file, bytes);
+        using JsonDocument doc = JsonDocument.Parse(bytes.ToArray(), new JsonDocumentOptions { MaxDepth = MaxDepth + 1 });
+        return ReadMission(file, doc.RootElement);
+    }
+
+    private static MissionException TooLarge(string file, long length) =>
+        new(file, MissionLocation.File, string.Create(CultureInfo.InvariantCulture, $"the file is {length} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
+
+    /// <summary>One pass of the reader: malformed JSON and too deep nesting, with line and position.</summary>
+    private static void CheckSyntaxAndDepth(string file, ReadOnlySpan<byte> bytes)
+    {
+        if (bytes.Trim(" \t\r\n"u8).IsEmpty)
+        {
+            throw new MissionException(file, MissionLocation.File, "the file is empty; a mission is a JSON object with at least 'name' and 'rows'");
+        }
+
+        var reader = new Utf8JsonReader(bytes, new JsonReaderOptions { MaxDepth = 1024, CommentHandling = JsonCommentHandling.Disallow, AllowTrailingCommas = false });
+        try
+        {
+            while (reader.Read())
+            {
+                if (reader.TokenType is JsonTokenType.StartObject or JsonTokenType.StartArray && reader.CurrentDepth >= MaxDepth)
+                {
+                    (long line, long position) = LineAndPosition(bytes, reader.TokenStartIndex);
+                    throw new MissionException(
+                        file,
+                        new MissionLocation(Line: line, Position: position),
+                        string.Create(CultureInfo.InvariantCulture, $"objects and arrays are nested deeper than {MaxDepth} levels"));
+                }
+            }
+        }
+        catch (JsonException ex)
+        {
+            throw new MissionException(
+                file,
+                new MissionLocation(Line: (ex.LineNumber ?? 0) + 1, Position: (ex.BytePositionInLine ?? 0) + 1),
+                $"malformed JSON ({StripLocation(ex.Message)})",
+                ex);
+        }
+    }
+
+    /// <summary>The JSON reader's message without its own (0-based) location, which the exception gives 1-based.</summary>
+    private static string StripLocation(string message)
+    {
+        int at = message.IndexOf(" LineNumber:", StringComparison.Ordinal);
+        return (at > 0 ? message[..at] : message).TrimEnd(' ', '.', '|');
+    }
+
+    private static (long Line, long Position) LineAndPosition(ReadOnlySpan<byte> bytes, long index)
+    {
+        ReadOnlySpan<byte> before = bytes[..(int)index];
+        int lastNewline = before.LastIndexOf((byte)'\n');
+        long line = before.Count((byte)'\n') + 1;
+        return (line, index - lastNewline);
+    }
+
+    private static Mission ReadMission(string file, JsonElement root)
+    {
+        var r = new JsonObjectReader(file, MissionLocation.File, root, "the mission", s_missionKeys);
+        string name = r.String("name");
+        string? description = r.OptionalString("description");
+        SimulatedVehicleOptions vehicle = ReadVehicle(file, r);
+        double timeLimit = r.OptionalNumber("timeLimit", 1000, 86_400_000, "ms") ?? DefaultTimeLimitMs;
+        IReadOnlyList<ObstacleSpec> obstacles = ReadObstacles(file, r);
+        IReadOnlyList<JsonElement> rowElements = r.NonEmptyArray("rows", "rows");
+        var rows = new List<RowSpec>(rowElements.Count);
+        for (int i = 0; i < rowElements.Count; i++)
+        {
+            rows.Add(ReadRow(file, i, rowElements[i]));
+        }
+
+        return new Mission(file, name, description, vehicle, obstacles, timeLimit, rows);
+    }
+
+    private static SimulatedVehicleOptions ReadVehicle(string file, JsonObjectReader mission)
+    {
+        var o = new SimulatedVehicleOptions();
+        if (mission.OptionalElement("start") is JsonElement startElement)
+        {
+            var s = new JsonObjectReader(file, MissionLocation.File.Child("start"), startElement, "the start pose", s_startKeys);
+            o = o with
+            {
+                StartX = s.OptionalNumber("x") ?? 0,
+                StartY = s.OptionalNumber("y") ?? 0,
+                StartHeading = s.OptionalNumber("heading") ?? 0,
+            };
+        }
+
+        if (mission.OptionalElement("vehicle") is JsonElement vehicleElement)
+        {
+            var v = new JsonObjectReader(file, MissionLocation.File.Child("vehicle"), vehicleElement, "the vehicle", s_vehicleKeys);
+            foreach ((string key, _, Func<SimulatedVehicleOptions, double, SimulatedVehicleOptions> set) in s_vehicleFields)
+            {
+                if (v.OptionalNumber(key) is double value)
+                {
+                    o = set(o, value);
+                }
+            }
+
+            if (v.OptionalInteger("seed", int.MinValue, int.MaxValue) is int seed)
+            {
+                o = o with { Seed = seed };
+            }
+        }
+
+        // The vehicle's own checks, reported against the field they concern.
+        IReadOnlyList<string> problems = o.Validate();
+        if (problems.Count > 0)
+        {
+            string problem = problems[0];
+            string property = problem.Split(' ', 2)[0];
+            string field = property switch
+            {
+                nameof(SimulatedVehicleOptions.StartX) => "start.x",
+                nameof(SimulatedVehicleOptions.StartY) => "start.y",
+                nameof(SimulatedVehicleOptions.StartHeading) => "start.heading",
+                _ => "vehicle." + (s_vehicleFields.FirstOrDefault(f => f.Property == property).Key ?? property),
+            };
+            throw new MissionException(file, MissionLocation.File.WithField(field), problem.TrimEnd('.'));
+        }
+
+        return o;
+    }
+
+    private static List<ObstacleSpec> ReadObstacles(string file, JsonObjectReader mission)
+    {
+        IReadOnlyList<JsonElement>? items = mission.OptionalArray("obstacles");
+        if (items is null)
+        {
+            return [];
+        }
+
+        var list = new List<ObstacleSpec>(items.Count);
+        for (int i = 0; i < items.Count; i++)
+        {
+            MissionLocation where = MissionLocation.File.Child("obstacles").Child(string.Create(CultureInfo.InvariantCulture, $"[{i}]"));
+            var r = new JsonObjectReader(file, where, items[i], "an obstacle", s_obstacleKeys);
+            string name = r.OptionalString("name") ?? string.Create(CultureInfo.InvariantCulture, $"obstacle {i}");
+            double x = r.Number("x");
+            double y = r.Number("y");
+            double radius = r.Number("radius");
+            if (!(radius > 0))
+            {
+                throw r.FieldError("radius", string.Create(CultureInfo.InvariantCulture, $"{radius} is out of range; it must be a positive number of mm"));
+            }
+
+            double appear = r.OptionalNumber("appearAt", 0, 86_400_000, "ms") ?? 0;
+            double? disappear = r.OptionalNumber("disappearAt", 0, 86_400_000, "ms");
+            if (disappear is double d && d <= appear)
+            {
+                throw r.FieldError("disappearAt", string.Create(CultureInfo.InvariantCulture, $"{d} ms is not after appearAt ({appear} ms)"));
+            }
+
+            list.Add(new ObstacleSpec(new Obstacle(name, x, y, radius), appear, disappear));
+        }
+
+        return list;
+    }
+
+    private static RowSpec ReadRow(string file, int index, JsonElement element)
+    {
+        // The row's name first, so that every later error can name the row.
+        string? name = element.ValueKind == JsonValueKind.Object
+            && element.TryGetProperty("name", out JsonElement n)
+            && n.ValueKind == JsonValueKind.String
+            && !string.IsNullOrWhiteSpace(n.GetString())
+                ? n.GetString()
+                : null;
+        var where = new MissionLocation(RowIndex: index, RowName: name);
+        var r = new JsonObjectReader(file, where, element, "a row", s_rowKeys);
+        name = r.OptionalString("name") ?? string.Create(CultureInfo.InvariantCulture, $"row {index}");
+        IReadOnlyList<JsonElement> actionElements = r.NonEmptyArray("actions", "actions");
+        var actions = new List<ActionSpec>(actionElements.Count);
+        for (int i = 0; i < actionElements.Count; i++)
+        {
+            actions.Add(ReadAction(file, where with { RowName = name, ActionIndex = i }, actionElements[i]));
+        }
+
+        return new RowSpec(index, name, actions);
+    }
+
+    private static ActionSpec ReadAction(string file, MissionLocation where, JsonElement element)
+    {
+        int index = where.ActionIndex!.Value;
+        if (element.ValueKind != JsonValueKind.Object)
+        {
+            throw new MissionException(file, where, $"an action must be a JSON object; it is {JsonObjectReader.Describe(element)}");
+        }
+
+        if (!element.TryGetProperty("type", out JsonElement t))
+        {
+            throw new MissionException(file, where.WithField("type"), $"required field is missing (one of: {string.Join(", ", s_actionTypes)})");
+        }
+
+        if (t.ValueKind != JsonValueKind.String)
+        {
+            throw new MissionException(file, where.WithField("type"), $"must be a string (one of: {string.Join(", ", s_actionTypes)}); it is {JsonObjectReader.Describe(t)}");
+        }
+
+        string type = t.GetString()!;
+        where = where with { ActionType = type };
+        string[] keys = type switch
+        {
+            "line" => s_lineKeys,
+            "steer" => s_steerKeys,
+            "wait" => s_waitKeys,
+            "waitClear" => s_waitClearKeys,
+            "stall" => s_stallKeys,
+            "fail" => s_failKeys,
+            _ => throw new MissionException(file, where.WithField("type"), $"unknown action type '{type}' (known types: {string.Join(", ", s_actionTypes)})"),
+        };
+
+        var r = new JsonObjectReader(file, where, element, $"a {type} action", keys);
+        string? name = r.OptionalString("name");
+        IReadOnlyList<ConditionSpec> until = ReadConditions(file, r);
+        switch (type)
+        {
+            case "line":
+                return ReadLine(file, r, index, name, until);
+            case "steer":
+                double angle = r.Number("angle");
+                return new SteerAction(index, name ?? Invariant($"steer to {angle:0.###} rad"), until, angle, r.OptionalNumber("tolerance"), r.OptionalNumber("timeout"));
+            case "wait":
+                double duration = r.Number("duration");
+                return new WaitAction(index, name ?? Invariant($"wait {duration:0} ms"), until, duration);
+            case "waitClear":
+                return ReadWaitClear(r, index, name, until);
+            case "stall":
+                double stallFor = r.Number("duration");
+                return new StallAction(index, name ?? Invariant($"stall {stallFor:0} ms"), until, r.OptionalNumber("speed") ?? 500, r.OptionalNumber("after") ?? 1000, stallFor);
+            default:
+                string message = r.String("message");
+                return new FailAction(index, name ?? "fail", until, message, r.OptionalNumber("speed") ?? 0, r.OptionalNumber("after") ?? 0);
+        }
+    }
+
+    private static LineAction ReadLine(string file, JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)
+    {
+        double sx = r.Number("srcX");
+        double sy = r.Number("srcY");
+        double dx = r.Number("dstX");
+        double dy = r.Number("dstY");
+        double speed = r.Number("basespeed");
+        ObstacleRecovery? recovery = null;
+        if (r.OptionalElement("onObstacle") is JsonElement onObstacle)
+        {
+            var o = new JsonObjectReader(file, r.Where.Child("onObstacle"), onObstacle, "onObstacle", s_onObstacleKeys);
+            JsonElement waitElement = o.OptionalElement("waitClear")
+                ?? throw o.FieldError("waitClear", "required field is missing (an object with distClear and optionally holdTime, staleAfter, timeout)");
+            var w = new JsonObjectReader(file, o.Where.Child("waitClear"), waitElement, "onObstacle.waitClear", s_waitClearInnerKeys);
+            WaitClearAction wait = ReadWaitClear(w, index, "wait for clearance", []);
+            bool resume = o.OptionalBool("resume") ?? true;
+            int maxStops = o.OptionalInteger("maxStops", 1, 100) ?? 10;
+            ConditionSpec? obstacle = until.FirstOrDefault(c => c is ObstacleCondition);
+            if (obstacle is not ObstacleCondition oc)
+            {
+                throw r.FieldError("onObstacle", "there is no obstacle condition in 'until' for it to handle; add { \"type\": \"obstacle\", \"distThres\": … }");
+            }
+
+            if (oc.Fail)
+            {
+                throw r.FieldError("onObstacle", Invariant($"until[{oc.Index}] has \"fail\": true, which fails the action instead; give one or the other"));
+            }
+
+            if (wait.DistClear < oc.DistThres)
+            {
+                throw o.FieldError("waitClear", Invariant($"distClear ({wait.DistClear} mm) is less than the obstacle condition's distThres ({oc.DistThres} mm): the vehicle would stop again at once"));
+            }
+
+            recovery = new ObstacleRecovery(wait, resume, maxStops);
+        }
+
+        return new LineAction(
+            index,
+            name ?? Invariant($"line ({sx:0}, {sy:0}) → ({dx:0}, {dy:0})"),
+            until,
+            sx,
+            sy,
+            dx,
+            dy,
+            speed,
+            r.OptionalNumber("acceleration"),
+            r.OptionalNumber("deceleration"),
+            r.OptionalNumber("lookahead"),
+            r.OptionalNumber("maxSteer"),
+            r.OptionalNumber("goalTolerance"),
+            r.OptionalNumber("creepSpeed"),
+            r.OptionalNumber("wheelbase"),
+            recovery);
+    }
+
+    private static WaitClearAction ReadWaitClear(JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)
+    {
+        double distClear = r.Number("distClear");
+        return new WaitClearAction(
+            index,
+            name ?? Invariant($"wait until clear > {distClear:0} mm"),
+            until,
+            distClear,
+            r.OptionalNumber("holdTime"),
+            r.OptionalNumber("staleAfter"),
+            r.OptionalNumber("timeout"));
+    }
+
+    private static List<ConditionSpec> ReadConditions(string file, JsonObjectReader action)
+    {
+        IReadOnlyList<JsonElement>? items = action.OptionalArray("until");
+        if (items is null)
+        {
+            return [];
+        }
+
+        var list = new List<ConditionSpec>(items.Count);
+        for (int i = 0; i < items.Count; i++)
+        {
+            MissionLocation where = action.Where.Child("until").Child(Invariant($"[{i}]"));
+            JsonElement e = items[i];
+            string? type = e.ValueKind == JsonValueKind.Object && e.TryGetProperty("type", out JsonElement t) && t.ValueKind == JsonValueKind.String ? t.GetString() : null;
+            string[] keys = type switch
+            {
+                "obstacle" => s_obstacleConditionKeys,
+                "timeout" => s_timeoutConditionKeys,
+                null when e.ValueKind != JsonValueKind.Object => throw new MissionException(file, where, $"a condition must be a JSON object; it is {JsonObjectReader.Describe(e)}"),
+                null => throw new MissionException(file, where.Child("type"), $"required field is missing or not a string (one of: {string.Join(", ", s_conditionTypes)})"),
+                _ => throw new MissionException(file, where.Child("type"), $"unknown condition type '{type}' (known types: {string.Join(", ", s_conditionTypes)})"),
+            };
+            var r = new JsonObjectReader(file, where, e, $"a {type} condition", keys);
+            bool fail = r.OptionalBool("fail") ?? false;
+            list.Add(type == "obstacle"
+                ? new ObstacleCondition(i, fail, r.Number("distThres"), r.OptionalNumber("staleAfter"))
+                : new TimeoutCondition(i, fail, r.OptionalNumber("ms", 1, 86_400_000, "ms") ?? throw r.FieldError("ms", "required field is missing (it must be a number of ms)")));
+        }
+
+        return list;
+    }
+
+    private static string Invariant(FormattableString s) => s.ToString(CultureInfo.InvariantCulture);
+}

@@ -1,0 +1,47 @@
+using ClumsyCore;
+
+namespace Clumsy.Sim.Missions;
+
+/// <summary>What <see cref="MissionRunner"/> runs and how.</summary>
+public sealed record MissionRunOptions
+{
+    /// <summary>The mission file; null runs the embedded default mission (the warehouse loop). Default null.</summary>
+    public string? MissionPath { get; init; }
+
+    /// <summary>
+    /// Whether to run on a <see cref="VirtualClock"/>: as fast as the CPU allows and the same every
+    /// run for a given seed. Default false: real time (<see cref="DriveClock.RealTime"/>).
+    /// </summary>
+    public bool VirtualTime { get; init; }
+
+    /// <summary>Overrides the mission's vehicle seed (the noise of its sensors); null keeps the mission's. Default null.</summary>
+    public int? Seed { get; init; }
+
+    /// <summary>The folder for <c>trajectory.png</c>, <c>timing.png</c> and <c>run.jsonl</c>; created if missing. Default <c>out</c>.</summary>
+    public string OutputDirectory { get; init; } = "out";
+
+    /// <summary>How progress is shown while the mission runs. Default <see cref="ProgressMode.Plain"/>.</summary>
+    public ProgressMode Progress { get; init; } = ProgressMode.Plain;
+
+    /// <summary>The terminal's width in characters, for <see cref="ProgressMode.Live"/>. Default 120.</summary>
+    public int TerminalWidth { get; init; } = 120;
+
+    /// <summary>
+    /// Cancelling it (Ctrl-C) stops the queue — the running DriveTask stops and the drives are zeroed,
+    /// the rows not run are skipped — and the run ends with what was recorded so far. Default: none.
+    /// </summary>
+    public CancellationToken Cancellation { get; init; }
+}
+
+/// <summary>How a mission run shows its progress.</summary>
+public enum ProgressMode
+{
+    /// <summary>Nothing while it runs; the summary only.</summary>
+    None,
+
+    /// <summary>Plain lines: one per row and action transition and a status line every few seconds of mission time (for logs and pipes).</summary>
+    Plain,
+
+    /// <summary>Transition lines and one status line updated in place, at most five times a second (for a terminal).</summary>
+    Live,
+}

@@ -1,0 +1,190 @@
+using ClumsyCore;
+
+namespace Clumsy.Sim.Missions;
+
+/// <summary>
+/// What a mission run records: one <see cref="TickSample"/> per control tick of every movement
+/// (taken by <see cref="Wrap"/> right after each <c>MoveNext()</c>, on the loop thread), and the
+/// places where something stopped the vehicle.
+/// </summary>
+/// <remarks>
+/// Samples are structs appended to a pre-sized list under a lock held for the append only: no
+/// allocation per tick beyond the list's occasional growth, and nothing is written anywhere until the
+/// mission has ended. Thread-safe.
+/// </remarks>
+internal sealed class RunRecorder
+{
+    /// <summary>Guards the lists.</summary>
+    private readonly Lock _lock = new();
+
+    /// <summary>The tick samples, in order.</summary>
+    private readonly List<TickSample> _ticks = new(16_384);
+
+    /// <summary>Where the vehicle was stopped, in order.</summary>
+    private readonly List<StopMarker> _stops = [];
+
+    /// <summary>The vehicle.</summary>
+    private readonly SimulatedVehicle _vehicle;
+
+    /// <summary>The mission's start, on the vehicle's clock.</summary>
+    private readonly long _t0;
+
+    /// <summary>Creates a recorder for a mission that starts at <paramref name="t0"/>.</summary>
+    /// <param name="vehicle">The vehicle.</param>
+    /// <param name="t0">The mission's start, on the vehicle's clock.</param>
+    public RunRecorder(SimulatedVehicle vehicle, long t0)
+    {
+        _vehicle = vehicle;
+        _t0 = t0;
+    }
+
+    /// <summary>The mission's start, on the vehicle's clock.</summary>
+    public long StartTimestamp => _t0;
+
+    /// <summary>How many ticks were recorded.</summary>
+    public int TickCount
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _ticks.Count;
+            }
+        }
+    }
+
+    /// <summary>A copy of the tick samples.</summary>
+    public IReadOnlyList<TickSample> Ticks
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _ticks.ToArray();
+            }
+        }
+    }
+
+    /// <summary>A copy of the stop markers.</summary>
+    public IReadOnlyList<StopMarker> Stops
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _stops.ToArray();
+            }
+        }
+    }
+
+    /// <summary>Wraps a movement so that every tick of it is recorded as (<paramref name="row"/>, <paramref name="action"/>, <paramref name="phase"/>).</summary>
+    /// <param name="movement">The movement (bound to the vehicle).</param>
+    /// <param name="row">The row's index.</param>
+    /// <param name="action">The action's index.</param>
+    /// <param name="phase">What part of the action it is (<c>line</c>, <c>waitClear</c>, <c>line (resumed)</c>, …).</param>
+    /// <returns>The recording movement, bound to the same vehicle.</returns>
+    public IEnumerable<bool> Wrap(IEnumerable<bool> movement, int row, int action, string phase) =>
+        new RecordingMovement { Pilot = _vehicle }.Wrap(this, movement, row, action, phase);
+
+    /// <summary>Records a stop of the vehicle at its true pose now.</summary>
+    /// <param name="row">The row.</param>
+    /// <param name="action">The action.</param>
+    /// <param name="kind">What stopped it.</param>
+    /// <param name="label">A short label for the plot.</param>
+    public void MarkStop(int row, int action, StopKind kind, string label)
+    {
+        Pose p = _vehicle.TruePose;
+        lock (_lock)
+        {
+            _stops.Add(new StopMarker(p.Timestamp - _t0, row, action, kind, label, p.X, p.Y, p.Heading));
+        }
+    }
+
+    /// <summary>Records one tick; called on the loop thread right after the movement's <c>MoveNext()</c>.</summary>
+    private void Record(int row, int action, string phase, long tickStart)
+    {
+        SimulatedVehicleState s = _vehicle.Snapshot();
+        Pose measured = _vehicle.LastPoseReading;
+        long lateness = 0;
+        if (DriveTask.Current is { } task)
+        {
+            long period = DriveClock.ToNanoseconds(task.Interval);
+            lateness = (tickStart - task.StartTimestamp) % period;
+        }
+
+        var sample = new TickSample(s.Timestamp - _t0, row, action, phase, s, measured, lateness);
+        lock (_lock)
+        {
+            _ticks.Add(sample);
+        }
+    }
+
+    /// <summary>The wrapper: a movement of its own, so that the sequence stays bound to the vehicle.</summary>
+    private sealed class RecordingMovement : MovementDefinition
+    {
+        public IEnumerable<bool> Wrap(RunRecorder recorder, IEnumerable<bool> inner, int row, int action, string phase) =>
+            Bind(ResolvePilot(), Run(recorder, inner, row, action, phase));
+
+        private static IEnumerable<bool> Run(RunRecorder recorder, IEnumerable<bool> inner, int row, int action, string phase)
+        {
+            DriveClock clock = recorder._vehicle.Clock;
+            using IEnumerator<bool> e = inner.GetEnumerator();
+            while (true)
+            {
+                long start = clock.Timestamp;
+                bool more;
+                try
+                {
+                    more = e.MoveNext();
+                }
+                catch
+                {
+                    recorder.Record(row, action, phase, start); // the tick that threw is a tick too
+                    throw;
+                }
+
+                recorder.Record(row, action, phase, start);
+                if (!more)
+                {
+                    yield break;
+                }
+
+                yield return e.Current;
+            }
+        }
+    }
+}
+
+/// <summary>One control tick of a mission run.</summary>
+/// <param name="TimeNs">When the state was taken (right after the tick's <c>MoveNext()</c>), ns since the mission start.</param>
+/// <param name="Row">The row.</param>
+/// <param name="Action">The action within the row.</param>
+/// <param name="Phase">The part of the action (<c>line</c>, <c>waitClear</c>, <c>line (resumed)</c>, …).</param>
+/// <param name="State">The vehicle's true state, commands included.</param>
+/// <param name="Measured">The last pose the localisation reported.</param>
+/// <param name="LatenessNs">How late the tick started against its deadline <c>t0 + k·P</c>, ns.</param>
+internal readonly record struct TickSample(long TimeNs, int Row, int Action, string Phase, SimulatedVehicleState State, Pose Measured, long LatenessNs);
+
+/// <summary>What stopped the vehicle.</summary>
+internal enum StopKind
+{
+    /// <summary>A <c>DoUntil</c> condition fired.</summary>
+    Condition,
+
+    /// <summary>The watchdog, DriveStop or a stop request.</summary>
+    Stopped,
+
+    /// <summary>The movement threw.</summary>
+    Faulted,
+}
+
+/// <summary>A place where the vehicle was stopped.</summary>
+/// <param name="TimeNs">When, ns since the mission start.</param>
+/// <param name="Row">The row.</param>
+/// <param name="Action">The action.</param>
+/// <param name="Kind">What stopped it.</param>
+/// <param name="Label">A short label.</param>
+/// <param name="X">True X, mm.</param>
+/// <param name="Y">True Y, mm.</param>
+/// <param name="Heading">True heading, rad.</param>
+internal readonly record struct StopMarker(long TimeNs, int Row, int Action, StopKind Kind, string Label, double X, double Y, double Heading);

@@ -1,0 +1,117 @@
+using Clumsy.Sim.Cli;
+using Xunit.Abstractions;
+using static Clumsy.Sim.Tests.MissionTestSupport;
+
+namespace Clumsy.Sim.Tests;
+
+/// <summary>The command line, run in-process: options, exit codes, where messages go.</summary>
+public sealed class CliTests(ITestOutputHelper output)
+{
+    [Fact]
+    public void DefaultMission_VirtualTime_ExitsZero_SummaryAndFiles()
+    {
+        using var temp = new TempFolder();
+        string outDir = Path.Combine(temp.Path, "out");
+
+        (int exit, string stdout, string stderr) = Run("--virtual-time", "--out", outDir);
+
+        Assert.Equal(0, exit);
+        Assert.Equal(string.Empty, stderr);
+        Assert.Contains("Mission 'Warehouse aisle loop'", stdout, StringComparison.Ordinal);
+        Assert.Contains("4 of 4 rows Done", stdout, StringComparison.Ordinal);
+        Assert.Contains("Tick statistics", stdout, StringComparison.Ordinal);
+        Assert.DoesNotContain("\r", stdout, StringComparison.Ordinal); // not a terminal: plain lines, no status line redrawn in place
+        AssertPng(Path.Combine(outDir, "trajectory.png"));
+        AssertPng(Path.Combine(outDir, "timing.png"));
+        Assert.True(new FileInfo(Path.Combine(outDir, "run.jsonl")).Length > 0);
+    }
+
+    [Fact]
+    public void WatchdogStallMission_ExitsOne()
+    {
+        using var temp = new TempFolder();
+
+        (int exit, string stdout, _) = Run("--mission", MissionFile("watchdog-stall.json"), "--virtual-time", "--out", Path.Combine(temp.Path, "o"));
+
+        Assert.Equal(1, exit);
+        Assert.Contains("DriveStoppedException (Watchdog)", stdout, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void Seed_OverridesTheMissionsSeed()
+    {
+        using var temp = new TempFolder();
+
+        (int exit, string stdout, _) = Run("-m", MissionFile("action-throws.json"), "--virtual-time", "--seed", "42", "-o", Path.Combine(temp.Path, "o"));
+
+        Assert.Equal(1, exit);
+        Assert.Contains("seed 42", stdout, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void Help_PrintsUsage_ExitsZero()
+    {
+        (int exit, string stdout, string stderr) = Run("--help");
+        output.WriteLine(stdout);
+
+        Assert.Equal(0, exit);
+        Assert.Equal(string.Empty, stderr);
+        foreach (string option in new[] { "--mission", "--virtual-time", "--seed", "--out", "--help" })
+        {
+            Assert.Contains(option, stdout, StringComparison.Ordinal);
+        }
+
+        Assert.Contains("Usage:", stdout, StringComparison.Ordinal);
+    }
+
+    [Theory]
+    [InlineData("--bogus")]
+    [InlineData("--seed", "many")]
+    [InlineData("--seed")]
+    [InlineData("extra-argument")]
+    public void BadArguments_ExitTwo_MessageOnStderr(params string[] args)
+    {
+        (int exit, string stdout, string stderr) = Run(args);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.Contains("--help", stderr, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void BadMissionFile_ExitTwo_MessageOnStderr_NothingWritten()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("bad.json", """{ "name": "m", "rows": [ { "name": "r", "actions": [ { "type": "warp" } ] } ] }""");
+        string outDir = Path.Combine(temp.Path, "out");
+
+        (int exit, string stdout, string stderr) = Run("--mission", path, "--virtual-time", "--out", outDir);
+
+        Assert.Equal(2, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.Contains(path, stderr, StringComparison.Ordinal);
+        Assert.Contains("row 0 'r', action 0 (warp), field 'type': unknown action type 'warp'", stderr, StringComparison.Ordinal);
+        Assert.False(Directory.Exists(outDir));
+    }
+
+    [Fact]
+    public void OutputFolderUnusable_ExitTwo()
+    {
+        using var temp = new TempFolder();
+        string blocker = temp.Write("a-file", "not a folder");
+
+        (int exit, _, string stderr) = Run("--virtual-time", "--out", Path.Combine(blocker, "out"));
+
+        Assert.Equal(2, exit);
+        Assert.Contains("cannot be used", stderr, StringComparison.Ordinal);
+    }
+
+    private static (int Exit, string Stdout, string Stderr) Run(params string[] args)
+    {
+        var stdout = new StringWriter();
+        var stderr = new StringWriter();
+        int exit = MissionCli.Run(args, stdout, stderr);
+        return (exit, stdout.ToString(), stderr.ToString());
+    }
+}

@@ -1,0 +1,102 @@
+using System.Text.Json;
+using Clumsy.Sim.Missions;
+
+namespace Clumsy.Sim.Tests;
+
+/// <summary>Helpers for the mission runner tests: the repository's mission files, temporary folders, output checks.</summary>
+internal static class MissionTestSupport
+{
+    private static readonly byte[] s_pngSignature = [0x89, (byte)'P', (byte)'N', (byte)'G', 0x0D, 0x0A, 0x1A, 0x0A];
+
+    /// <summary>The repository's missions/ folder, found upwards from the test binaries.</summary>
+    public static string MissionsFolder
+    {
+        get
+        {
+            for (DirectoryInfo? d = new(AppContext.BaseDirectory); d is not null; d = d.Parent)
+            {
+                string candidate = Path.Combine(d.FullName, "missions");
+                if (File.Exists(Path.Combine(d.FullName, "Clumsy.slnx")) && Directory.Exists(candidate))
+                {
+                    return candidate;
+                }
+            }
+
+            throw new DirectoryNotFoundException("The repository's missions/ folder was not found above " + AppContext.BaseDirectory);
+        }
+    }
+
+    /// <summary>A repository mission file.</summary>
+    public static string MissionFile(string name) => Path.Combine(MissionsFolder, name);
+
+    /// <summary>Runs a mission in virtual time into a fresh output folder.</summary>
+    public static (MissionResult Result, string Output, string Folder) RunVirtual(string? missionPath, TempFolder temp, int? seed = null, string folderName = "out")
+    {
+        string folder = Path.Combine(temp.Path, folderName);
+        var writer = new StringWriter();
+        MissionResult result = MissionRunner.Run(
+            new MissionRunOptions { MissionPath = missionPath, VirtualTime = true, OutputDirectory = folder, Seed = seed },
+            writer);
+        return (result, writer.ToString(), folder);
+    }
+
+    /// <summary>Asserts that <paramref name="path"/> is a PNG file of a non-trivial size.</summary>
+    public static void AssertPng(string path)
+    {
+        Assert.True(File.Exists(path), $"{path} was not written");
+        byte[] bytes = File.ReadAllBytes(path);
+        Assert.True(bytes.Length > 10_000, $"{path} is only {bytes.Length} bytes");
+        Assert.Equal(s_pngSignature, bytes[..8]);
+
+        // The IHDR chunk follows the signature: width and height, big-endian.
+        int width = (bytes[16] << 24) | (bytes[17] << 16) | (bytes[18] << 8) | bytes[19];
+        int height = (bytes[20] << 24) | (bytes[21] << 16) | (bytes[22] << 8) | bytes[23];
+        Assert.True(width >= 800 && height >= 500, $"{path} is {width}×{height}");
+    }
+
+    /// <summary>Parses run.jsonl: every line one JSON object.</summary>
+    public static List<JsonElement> ReadRunLog(string path)
+    {
+        var records = new List<JsonElement>();
+        foreach (string line in File.ReadLines(path))
+        {
+            using JsonDocument doc = JsonDocument.Parse(line);
+            Assert.Equal(JsonValueKind.Object, doc.RootElement.ValueKind);
+            records.Add(doc.RootElement.Clone());
+        }
+
+        return records;
+    }
+}
+
+/// <summary>A temporary folder, deleted on dispose.</summary>
+internal sealed class TempFolder : IDisposable
+{
+    public TempFolder()
+    {
+        Path = System.IO.Path.Combine(System.IO.Path.GetTempPath(), "clumsy-sim-tests", Guid.NewGuid().ToString("N"));
+        Directory.CreateDirectory(Path);
+    }
+
+    public string Path { get; }
+
+    /// <summary>Writes a file in the folder and returns its path.</summary>
+    public string Write(string name, string content)
+    {
+        string path = System.IO.Path.Combine(Path, name);
+        File.WriteAllText(path, content);
+        return path;
+    }
+
+    public void Dispose()
+    {
+        try
+        {
+            Directory.Delete(Path, recursive: true);
+        }
+        catch (IOException)
+        {
+            // Best effort: a leftover temp folder does no harm.
+        }
+    }
+}

@@ -1,0 +1,200 @@
+using System.Text;
+using Clumsy.Sim.Missions;
+
+namespace Clumsy.Sim.Tests;
+
+/// <summary>Bad mission files get one clear MissionException naming file, row, action and field — before anything moves.</summary>
+public sealed class MissionValidationTests
+{
+    private const string GoodLine = """{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600 }""";
+
+    /// <summary>A two-row mission whose second row's second action is <paramref name="action"/>.</summary>
+    private static string WithAction(string action, string top = "") => $$"""
+        {
+          "name": "test mission",{{top}}
+          "rows": [
+            { "name": "first", "actions": [ { "type": "wait", "duration": 100 } ] },
+            { "name": "second", "actions": [ { "type": "steer", "angle": 0 }, {{action}} ] }
+          ]
+        }
+        """;
+
+    /// <summary>A mission with a good line and <paramref name="top"/> added at the top level.</summary>
+    private static string WithTop(string top) => WithAction(GoodLine, top);
+
+    /// <summary>Case name; file content; expected row, action, field (null: none); a fragment of the message.</summary>
+    public static TheoryData<string, string, int?, int?, string?, string> BadMissions => new()
+    {
+        { "unknown key", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeeed": 600 }"""), 1, 1, "basespeeed", "did you mean 'basespeed'?" },
+        { "wrong type", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": "fast" }"""), 1, 1, "basespeed", "must be a number; it is a string (\"fast\")" },
+        { "missing required", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "basespeed": 600 }"""), 1, 1, "dstY", "required field is missing" },
+        { "not finite", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1e999, "dstY": 0, "basespeed": 600 }"""), 1, 1, "dstX", "is not a finite number" },
+        { "null value", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600, "lookahead": null }"""), 1, 1, "lookahead", "must be a number; it is null" },
+        { "movement's own range check", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 0 }"""), 1, 1, "basespeed", "must be non-zero" },
+        { "tuning out of range", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600, "lookahead": 10 }"""), 1, 1, "lookahead", "between 50 and 20000" },
+        { "src equals dst", WithAction("""{ "type": "line", "srcX": 5, "srcY": 5, "dstX": 5, "dstY": 5, "basespeed": 600 }"""), 1, 1, "dstX", "src equals dst" },
+        { "steer angle out of range", WithAction("""{ "type": "steer", "angle": 2 }"""), 1, 1, "angle", "±π/2" },
+        { "wait duration negative", WithAction("""{ "type": "wait", "duration": -1 }"""), 1, 1, "duration", "between 0 and 86400000" },
+        { "stall duration out of range", WithAction("""{ "type": "stall", "duration": 0 }"""), 1, 1, "duration", "between 1 and 600000" },
+        { "fail without message", WithAction("""{ "type": "fail" }"""), 1, 1, "message", "required field is missing" },
+        { "unknown action type", WithAction("""{ "type": "jump", "height": 3 }"""), 1, 1, "type", "unknown action type 'jump'" },
+        { "action without type", WithAction("""{ "srcX": 0 }"""), 1, 1, "type", "required field is missing" },
+        { "action not an object", WithAction("42"), 1, 1, null, "an action must be a JSON object" },
+        { "duplicate key", WithAction("""{ "type": "wait", "duration": 1, "duration": 2 }"""), 1, 1, "duration", "given twice" },
+        { "unknown condition type", WithAction("""{ "type": "wait", "duration": 100, "until": [ { "type": "lidar" } ] }"""), 1, 1, "until[0].type", "unknown condition type 'lidar'" },
+        { "condition field wrong", WithAction("""{ "type": "wait", "duration": 100, "until": [ { "type": "obstacle", "distThres": -5 } ] }"""), 1, 1, "until[0].distThres", "must be positive" },
+        { "timeout ms out of range", WithAction("""{ "type": "wait", "duration": 100, "until": [ { "type": "timeout", "ms": 0 } ] }"""), 1, 1, "until[0].ms", "out of range" },
+        { "onObstacle without obstacle condition", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600, "onObstacle": { "waitClear": { "distClear": 800 } } }"""), 1, 1, "onObstacle", "no obstacle condition" },
+        { "onObstacle waitClear range", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600, "until": [ { "type": "obstacle", "distThres": 500 } ], "onObstacle": { "waitClear": { "distClear": 800, "holdTime": -5 } } }"""), 1, 1, "onObstacle.waitClear.holdTime", "between 0 and 600000" },
+        { "onObstacle distClear below distThres", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600, "until": [ { "type": "obstacle", "distThres": 500 } ], "onObstacle": { "waitClear": { "distClear": 300 } } }"""), 1, 1, "onObstacle.waitClear", "less than the obstacle condition's distThres" },
+        { "onObstacle unknown key", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": 600, "until": [ { "type": "obstacle", "distThres": 500 } ], "onObstacle": { "waitClear": { "distClear": 800 }, "resum": true } }"""), 1, 1, "onObstacle.resum", "did you mean 'resume'?" },
+        { "empty rows", """{ "name": "m", "rows": [] }""", null, null, "rows", "is empty" },
+        { "missing rows", """{ "name": "m" }""", null, null, "rows", "required field is missing" },
+        { "empty actions", """{ "name": "m", "rows": [ { "name": "lonely", "actions": [] } ] }""", 0, null, "actions", "is empty" },
+        { "unknown row key", """{ "name": "m", "rows": [ { "name": "r", "actoins": [] } ] }""", 0, null, "actoins", "did you mean 'actions'?" },
+        { "unknown top-level key", WithTop("\n  \"vehicel\": {},"), null, null, "vehicel", "did you mean 'vehicle'?" },
+        { "vehicle option out of range", WithTop("\n  \"vehicle\": { \"poseNoise\": -1 },"), null, null, "vehicle.poseNoise", "PoseNoise = -1 is out of range" },
+        { "vehicle seed not an integer", WithTop("\n  \"vehicle\": { \"seed\": 1.5 },"), null, null, "vehicle.seed", "not a whole number" },
+        { "start not finite", WithTop("\n  \"start\": { \"x\": 1e400 },"), null, null, "start.x", "is not a finite number" },
+        { "obstacle radius", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 0 } ],"), null, null, "obstacles[0].radius", "positive" },
+        { "obstacle disappears before it appears", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 100, \"appearAt\": 5000, \"disappearAt\": 4000 } ],"), null, null, "obstacles[0].disappearAt", "is not after appearAt" },
+        { "root not an object", "[1, 2, 3]", null, null, null, "the mission must be a JSON object" },
+        { "empty file", "   \n", null, null, null, "the file is empty" },
+    };
+
+    [Theory]
+    [MemberData(nameof(BadMissions))]
+    public void BadMission_OneClearError_NothingMoves(string name, string content, int? row, int? action, string? field, string fragment)
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("bad.json", content);
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Equal(path, ex.File);
+        Assert.Equal(row, ex.RowIndex);
+        Assert.Equal(action, ex.ActionIndex);
+        Assert.Equal(field, ex.Field);
+        Assert.Contains(fragment, ex.Message, StringComparison.Ordinal);
+        Assert.StartsWith($"Mission '{path}'", ex.Message, StringComparison.Ordinal);
+        if (row is int r)
+        {
+            Assert.Contains($"row {r}", ex.Message, StringComparison.Ordinal);
+        }
+
+        if (field is not null)
+        {
+            Assert.Contains($"field '{field}'", ex.Message, StringComparison.Ordinal);
+        }
+
+        AssertNothingMoved(runner, outDir, name);
+    }
+
+    [Fact]
+    public void BadMission_MessageNamesRowAndActionByNameAndType()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("bad.json", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 0, "basespeed": "fast" }"""));
+
+        (MissionException ex, _, _) = RunBad(temp, path);
+
+        Assert.Equal("second", ex.RowName);
+        Assert.Equal("line", ex.ActionType);
+        Assert.Equal(
+            $"Mission '{path}', row 1 'second', action 1 (line), field 'basespeed': must be a number; it is a string (\"fast\").",
+            ex.Message);
+    }
+
+    [Fact]
+    public void MalformedJson_LineAndPosition()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("bad.json", "{\n  \"name\": \"m\",\n  \"rows\": [ { \"name\": \"r\" \"actions\": [] } ]\n}\n");
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Equal(3, ex.Line);
+        Assert.Equal(27, ex.Position); // the opening quote of "actions", where a comma was expected
+        Assert.Contains("line 3, position 27", ex.Message, StringComparison.Ordinal);
+        Assert.Contains("malformed JSON", ex.Message, StringComparison.Ordinal);
+        AssertNothingMoved(runner, outDir, "malformed");
+    }
+
+    [Fact]
+    public void TrailingComma_IsMalformed()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("bad.json", "{ \"name\": \"m\", \"rows\": [ { \"actions\": [ { \"type\": \"wait\", \"duration\": 1 }, ] } ] }");
+
+        (MissionException ex, _, _) = RunBad(temp, path);
+
+        Assert.Equal(1, ex.Line);
+        Assert.Contains("malformed JSON", ex.Message, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void TooDeep_Refused()
+    {
+        using var temp = new TempFolder();
+        string deep = new string('[', 40) + new string(']', 40);
+        string path = temp.Write("bad.json", $$"""{ "name": "m", "description": "x", "rows": {{deep}} }""");
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Contains($"nested deeper than {MissionLoader.MaxDepth} levels", ex.Message, StringComparison.Ordinal);
+        Assert.Equal(1, ex.Line);
+        AssertNothingMoved(runner, outDir, "too deep");
+    }
+
+    [Fact]
+    public void TooLarge_Refused()
+    {
+        using var temp = new TempFolder();
+        var sb = new StringBuilder(WithAction(GoodLine, "\n  \"description\": \""));
+        sb.Insert(sb.ToString().IndexOf("\"description\": \"", StringComparison.Ordinal) + 16, new string('x', MissionLoader.MaxBytes) + "\",");
+        string path = temp.Write("big.json", sb.ToString());
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Contains("may be at most 1048576 bytes (1 MiB)", ex.Message, StringComparison.Ordinal);
+        AssertNothingMoved(runner, outDir, "too large");
+    }
+
+    [Fact]
+    public void MissingFile_Refused()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "nope.json");
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Contains("the file does not exist", ex.Message, StringComparison.Ordinal);
+        AssertNothingMoved(runner, outDir, "missing");
+    }
+
+    [Fact]
+    public void EveryRepositoryMission_Parses()
+    {
+        foreach (string file in Directory.GetFiles(MissionTestSupport.MissionsFolder, "*.json"))
+        {
+            Mission m = MissionLoader.LoadFile(file);
+            Assert.NotEmpty(m.Rows);
+        }
+    }
+
+    private static (MissionException Error, MissionRunner Runner, string OutDir) RunBad(TempFolder temp, string path)
+    {
+        string outDir = Path.Combine(temp.Path, "out");
+        var writer = new StringWriter();
+        var runner = new MissionRunner(new MissionRunOptions { MissionPath = path, VirtualTime = true, OutputDirectory = outDir }, writer);
+        MissionException ex = Assert.Throws<MissionException>(() => runner.Run());
+        Assert.Equal(string.Empty, writer.ToString());
+        return (ex, runner, outDir);
+    }
+
+    private static void AssertNothingMoved(MissionRunner runner, string outDir, string name)
+    {
+        Assert.True(runner.DriveTasksStarted == 0, $"{name}: a DriveTask was started");
+        Assert.False(Directory.Exists(outDir), $"{name}: the output folder was created");
+    }
+}
