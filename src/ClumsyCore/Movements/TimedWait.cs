@@ -26,12 +26,12 @@ public sealed class TimedWait : MovementDefinition
     {
         DObject drive = pilot.DObject;
         long end = pilot.Clock.Timestamp + durationNs;
-        while (true)
+        for (int cycle = 0; ; cycle++)
         {
             drive.Set(0, drive.Read().Angle);
-            if (pilot.Clock.Timestamp >= end)
+            if (cycle > 0 && pilot.Clock.Timestamp >= end)
             {
-                yield break;
+                yield break; // always one control cycle at least, so a zero wait is not a movement that never yields
             }
 
             yield return true;
@@ -85,13 +85,13 @@ public sealed class SteerTo : MovementDefinition
     {
         DObject drive = pilot.DObject;
         long giveUp = pilot.Clock.Timestamp + (long)(timeout * DriveClock.NanosecondsPerMillisecond);
-        while (true)
+        for (int cycle = 0; ; cycle++)
         {
             drive.Set(0, angle);
             double measured = pilot.ReadSteeringAngle();
-            if (Math.Abs(measured - angle) <= tolerance)
+            if (cycle > 0 && Math.Abs(measured - angle) <= tolerance)
             {
-                yield break;
+                yield break; // one control cycle at least, even when the wheel is already there
             }
 
             if (pilot.Clock.Timestamp >= giveUp)

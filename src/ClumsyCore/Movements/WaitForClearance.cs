@@ -56,7 +56,7 @@ public sealed class WaitForClearance : MovementDefinition
         long ms = DriveClock.NanosecondsPerMillisecond;
         long start = pilot.Clock.Timestamp;
         long clearSince = long.MinValue;
-        while (true)
+        for (int cycle = 0; ; cycle++)
         {
             drive.Set(0, drive.Read().Angle);
             long now = pilot.Clock.Timestamp;
@@ -71,7 +71,7 @@ public sealed class WaitForClearance : MovementDefinition
                 clearSince = now;
             }
 
-            if (clearSince != long.MinValue && now - clearSince >= (long)(holdTime * ms))
+            if (cycle > 0 && clearSince != long.MinValue && now - clearSince >= (long)(holdTime * ms))
             {
                 yield break;
             }
