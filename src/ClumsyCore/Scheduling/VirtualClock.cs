@@ -327,7 +327,7 @@ public sealed class VirtualClock : DriveClock
         public long Seq { get; }
 
         /// <summary>Released once each time this participant is given the baton.</summary>
-        public SemaphoreSlim Gate { get; } = new(0);
+        public BatonGate Gate { get; } = new();
 
         /// <summary>The scheduling state. Under the clock's lock.</summary>
         public ParticipantState State { get; set; }
@@ -381,6 +381,62 @@ public sealed class VirtualClock : DriveClock
                     c.Dispatch()?.Gate.Release();
                 }
             }
+        }
+    }
+
+    /// <summary>
+    /// Where a participant's thread waits for the baton: it spins briefly (the usual hand-back in a
+    /// two-thread ping-pong arrives within microseconds), then sleeps on an event. Exactly one
+    /// <see cref="Release"/> answers each <see cref="Wait"/>.
+    /// </summary>
+    [System.Diagnostics.CodeAnalysis.SuppressMessage("Design", "CA1001", Justification = "The event's WaitHandle is never read, so it holds no kernel handle to dispose.")]
+    internal sealed class BatonGate
+    {
+        /// <summary>Spin rounds before sleeping (each a short pause), about 10–30 µs in all.</summary>
+        private const int SpinRounds = 64;
+
+        /// <summary>Where the thread sleeps after spinning.</summary>
+        private readonly ManualResetEventSlim _event = new(false, 0);
+
+        /// <summary>0 closed, 1 released, 2 a thread sleeps on <see cref="_event"/>.</summary>
+        private int _state;
+
+        /// <summary>Opens the gate for the one thread waiting (or about to wait) on it.</summary>
+        public void Release()
+        {
+            if (Interlocked.Exchange(ref _state, 1) == 2)
+            {
+                _event.Set();
+            }
+        }
+
+        /// <summary>Returns once the gate has been released, consuming the release.</summary>
+        public void Wait()
+        {
+            for (int i = 0; i < SpinRounds; i++)
+            {
+                if (Volatile.Read(ref _state) == 1)
+                {
+                    Volatile.Write(ref _state, 0);
+                    return;
+                }
+
+                Thread.SpinWait(16);
+            }
+
+            if (Interlocked.CompareExchange(ref _state, 2, 0) == 1)
+            {
+                Volatile.Write(ref _state, 0);
+                return;
+            }
+
+            while (Volatile.Read(ref _state) != 1)
+            {
+                _event.Wait();
+            }
+
+            _event.Reset();
+            Volatile.Write(ref _state, 0);
         }
     }
 
