@@ -1,0 +1,266 @@
+using System.Runtime.CompilerServices;
+using ClumsyCore;
+
+namespace Clumsy.Bench;
+
+/// <summary>What one run of a contender reports beside the timestamps its movement logged.</summary>
+internal sealed class ChunkOutcome
+{
+    /// <summary>The engine's own statistics (DriveTask contenders only).</summary>
+    public DriveTaskStatistics? EngineStats { get; init; }
+
+    /// <summary>The engine's lateness histogram buckets (DriveTask contenders only).</summary>
+    public IReadOnlyList<(long LowerNs, long UpperNs, int Count)>? EngineBuckets { get; init; }
+
+    /// <summary>Timer callbacks that found the previous one still running and were skipped.</summary>
+    public int Overlaps { get; init; }
+
+    /// <summary>Whether the run was cut off by the bench's time guard.</summary>
+    public bool TimedOut { get; init; }
+
+    /// <summary>
+    /// Where the contender's own schedule starts counting periods (timer creation, the DriveTask's
+    /// deadline 0), on <see cref="DriveClock.RealTime"/>; null when it is the first tick itself (the seed loop).
+    /// </summary>
+    public long? ScheduleOrigin { get; init; }
+}
+
+/// <summary>A way to call a movement's <c>MoveNext()</c> every period.</summary>
+internal abstract class Contender
+{
+    /// <summary>A short id, used in file names and progress lines.</summary>
+    public abstract string Id { get; }
+
+    /// <summary>The name in the tables.</summary>
+    public abstract string Title { get; }
+
+    /// <summary>One line on how it waits.</summary>
+    public abstract string Description { get; }
+
+    /// <summary>Whether this is a DriveTask (the engine under test).</summary>
+    public virtual bool IsDriveTask => false;
+
+    /// <summary>Every contender of the latency section, in table order.</summary>
+    public static IReadOnlyList<Contender> All { get; } =
+    [
+        new SeedLoop(),
+        new PeriodicTimerLoop(),
+        new ThreadingTimerLoop(),
+        new DriveTaskContender(precision: false),
+        new DriveTaskContender(precision: true),
+    ];
+
+    /// <summary>Runs <paramref name="movement"/> to its end at <paramref name="period"/>, or until <paramref name="guard"/> fires.</summary>
+    public abstract ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard);
+
+    /// <summary>A flag set from another thread.</summary>
+    private sealed class Flag
+    {
+        private volatile bool _set;
+
+        public bool IsSet => _set;
+
+        public void Set() => _set = true;
+    }
+
+    /// <summary>The seed's loop as written: a new AboveNormal thread, <c>MoveNext(); Thread.Sleep(interval)</c>.</summary>
+    private sealed class SeedLoop : Contender
+    {
+        public override string Id => "seed-loop";
+
+        public override string Title => "seed loop (Thread.Sleep)";
+
+        public override string Description => "new Thread(AboveNormal): `while (!stopToken) { if (!e.MoveNext()) break; Thread.Sleep(interval); }` — relative sleeps, so it drifts";
+
+        public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
+        {
+            var stop = new Flag();
+            IEnumerator<bool> e = movement.GetEnumerator();
+            using CancellationTokenRegistration reg = guard.Register(stop.Set);
+            var thread = new Thread(() =>
+            {
+                try
+                {
+                    while (!stop.IsSet)
+                    {
+                        if (!e.MoveNext())
+                        {
+                            break;
+                        }
+
+                        Thread.Sleep(period);
+                    }
+                }
+                finally
+                {
+                    e.Dispose();
+                }
+            })
+            {
+                IsBackground = true,
+                Priority = ThreadPriority.AboveNormal,
+                Name = "seed-loop",
+            };
+            thread.Start();
+            thread.Join();
+            return new ChunkOutcome { TimedOut = stop.IsSet };
+        }
+    }
+
+    /// <summary><c>await periodicTimer.WaitForNextTickAsync()</c> on the thread pool.</summary>
+    private sealed class PeriodicTimerLoop : Contender
+    {
+        public override string Id => "periodic-timer";
+
+        public override string Title => "PeriodicTimer";
+
+        public override string Description => "`using var t = new PeriodicTimer(P); e.MoveNext(); while (await t.WaitForNextTickAsync()) e.MoveNext();` on the thread pool";
+
+        public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
+        {
+            using IEnumerator<bool> e = movement.GetEnumerator();
+            var origin = new StrongBox<long>();
+            bool timedOut = Task.Run(() => LoopAsync(e, period, origin, guard)).GetAwaiter().GetResult();
+            return new ChunkOutcome { TimedOut = timedOut, ScheduleOrigin = origin.Value };
+        }
+
+        private static async Task<bool> LoopAsync(IEnumerator<bool> e, TimeSpan period, StrongBox<long> origin, CancellationToken guard)
+        {
+            origin.Value = DriveClock.RealTime.Timestamp;
+            using var timer = new PeriodicTimer(period);
+            if (!e.MoveNext())
+            {
+                return false;
+            }
+
+            try
+            {
+                while (await timer.WaitForNextTickAsync(guard))
+                {
+                    if (!e.MoveNext())
+                    {
+                        return false;
+                    }
+                }
+            }
+            catch (OperationCanceledException)
+            {
+                return true;
+            }
+
+            return false;
+        }
+    }
+
+    /// <summary>A <see cref="System.Threading.Timer"/> whose callback calls <c>MoveNext()</c> every period.</summary>
+    private sealed class ThreadingTimerLoop : Contender
+    {
+        public override string Id => "threading-timer";
+
+        public override string Title => "System.Threading.Timer";
+
+        public override string Description => "`new Timer(_ => e.MoveNext(), null, 0, P)`; a callback that finds the previous one still running is skipped (counted)";
+
+        public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
+        {
+            using var done = new ManualResetEventSlim();
+            IEnumerator<bool> e = movement.GetEnumerator();
+            var state = new TimerState(e, done);
+            bool timedOut;
+            long origin = DriveClock.RealTime.Timestamp;
+            var timer = new Timer(static s => ((TimerState)s!).Tick(), state, TimeSpan.Zero, period);
+            try
+            {
+                using CancellationTokenRegistration reg = guard.Register(done.Set);
+                done.Wait(CancellationToken.None);
+                timedOut = !state.Ended;
+            }
+            finally
+            {
+                using var disposed = new ManualResetEvent(false);
+                if (timer.Dispose(disposed))
+                {
+                    disposed.WaitOne();
+                }
+
+                e.Dispose();
+            }
+
+            return new ChunkOutcome { Overlaps = state.Overlaps, TimedOut = timedOut, ScheduleOrigin = origin };
+        }
+
+        private sealed class TimerState(IEnumerator<bool> e, ManualResetEventSlim done)
+        {
+            private int _busy;
+
+            private int _overlaps;
+
+            private volatile bool _ended;
+
+            public int Overlaps => Volatile.Read(ref _overlaps);
+
+            public bool Ended => _ended;
+
+            public void Tick()
+            {
+                if (Interlocked.Exchange(ref _busy, 1) != 0)
+                {
+                    Interlocked.Increment(ref _overlaps);
+                    return;
+                }
+
+                try
+                {
+                    if (!_ended && !done.IsSet && !e.MoveNext())
+                    {
+                        _ended = true;
+                        done.Set();
+                    }
+                }
+                finally
+                {
+                    Volatile.Write(ref _busy, 0);
+                }
+            }
+        }
+    }
+
+    /// <summary>The engine: default settings, or its precision option (200 µs spin + SCHED_FIFO).</summary>
+    private sealed class DriveTaskContender(bool precision) : Contender
+    {
+        /// <summary>The precision option's clock: sleep to 200 µs before each deadline, then spin.</summary>
+        private static readonly DriveClock s_precisionClock = DriveClock.CreateRealTime(TimeSpan.FromMicroseconds(200));
+
+        public override string Id => precision ? "drivetask-precision" : "drivetask-default";
+
+        public override string Title => precision ? "DriveTask precision" : "DriveTask default";
+
+        public override string Description => precision
+            ? "`DriveClock.CreateRealTime(200 µs spin)` + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)"
+            : "`DriveClock.RealTime` (absolute futex deadline, no spin), default priority (`Raised`: nice −10)";
+
+        public override bool IsDriveTask => true;
+
+        public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
+        {
+            var options = precision
+                ? new DriveTaskOptions { Clock = s_precisionClock, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime }
+                : new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-default" };
+            DriveTask task = DriveTask.WaitDriveTaskBegin(movement, options);
+            bool timedOut = false;
+            using (CancellationTokenRegistration reg = guard.Register(() => task.Stop()))
+            {
+                try
+                {
+                    task.Wait();
+                }
+                catch (DriveStoppedException)
+                {
+                    timedOut = true;
+                }
+            }
+
+            return new ChunkOutcome { EngineStats = task.Statistics, EngineBuckets = task.GetLatenessHistogram(), TimedOut = timedOut, ScheduleOrigin = task.StartTimestamp };
+        }
+    }
+}
