@@ -135,14 +135,9 @@ public sealed partial class DriveTask
         {
             DriveTask t = Task;
             int n = t.SnapshotLiveConditions();
-            if (n < 0)
+            if (n <= 0)
             {
-                return Finish();
-            }
-
-            if (n == 0)
-            {
-                return Idle;
+                return NothingToPoll(n);
             }
 
             _lastSlot = _plannedSlot;
@@ -169,19 +164,17 @@ public sealed partial class DriveTask
         {
             DriveTask t = Task;
             int n = t.SnapshotLiveConditions();
-            if (n < 0)
+            if (n <= 0)
             {
-                return Finish();
-            }
-
-            if (n == 0)
-            {
-                return Idle;
+                return NothingToPoll(n);
             }
 
             _plannedSlot = t.NextConditionSlot(_lastSlot);
             return t._t0 + (_plannedSlot * t._periodNs);
         }
+
+        /// <summary>No live condition: finished once the task is stopping (-1), idle otherwise (0).</summary>
+        private long NothingToPoll(int snapshot) => snapshot < 0 ? Finish() : Idle;
 
         private long Finish()
         {
