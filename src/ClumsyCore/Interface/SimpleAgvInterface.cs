@@ -285,6 +285,9 @@ public sealed class SimpleAgvInterface : IDisposable
                         QueueRowInfo candidate = _rows[_next++];
                         if (candidate.State == QueueItemState.Waiting)
                         {
+                            // Marked running under the queue's lock, so a concurrent Stop() cannot
+                            // report it skipped after it was picked.
+                            candidate.Start(Clock.Timestamp);
                             row = candidate;
                             _abortRow = false;
                         }
@@ -315,7 +318,6 @@ public sealed class SimpleAgvInterface : IDisposable
 
     private void RunRow(QueueRowInfo row)
     {
-        row.Start(Clock.Timestamp);
         Raise(row, -1, QueueItemState.Running);
         for (int i = 0; i < row.Actions.Count; i++)
         {

@@ -54,7 +54,7 @@ public abstract class MovementDefinition
     }
 
     /// <summary>A sequence that carries its pilot.</summary>
-    private sealed class BoundSequence(PilotBase pilot, IEnumerable<bool> inner) : IEnumerable<bool>, IDriveTaskBinding
+    internal sealed class BoundSequence(PilotBase pilot, IEnumerable<bool> inner) : IEnumerable<bool>, IDriveTaskBinding
     {
         public IDriveTaskListener Listener => pilot;
 

@@ -30,20 +30,28 @@ public sealed class DObject : DriveWriter
     /// <exception cref="ArgumentOutOfRangeException">Set to NaN or an infinity.</exception>
     public double vCmd
     {
-        get => ReadLocked(() => _v);
-        set => Set(value, angleCmd);
+        get => Read().Speed;
+        set
+        {
+            RequireFinite(value, "speed", "mm/s");
+            TryWrite(static st => st.Self._v = st.value, (Self: this, value));
+        }
     }
 
     /// <summary>Commanded steering angle in radians (0 straight ahead, positive turns left).</summary>
     /// <exception cref="ArgumentOutOfRangeException">Set to NaN or an infinity.</exception>
     public double angleCmd
     {
-        get => ReadLocked(() => _angle);
-        set => Set(vCmd, value);
+        get => Read().Angle;
+        set
+        {
+            RequireFinite(value, "angle", "radians");
+            TryWrite(static st => st.Self._angle = st.value, (Self: this, value));
+        }
     }
 
     /// <summary>Whether the drive commands no motion (speed 0). <see cref="DriveWriter.Zero"/> also sets the angle to 0.</summary>
-    public override bool IsZero => ReadLocked(() => _v == 0);
+    public override bool IsZero => Read().Speed == 0;
 
     /// <summary>Writes speed and angle atomically.</summary>
     /// <param name="speed">mm/s, finite.</param>
@@ -52,28 +60,34 @@ public sealed class DObject : DriveWriter
     /// <exception cref="ArgumentOutOfRangeException">A value is NaN or infinite.</exception>
     public bool Set(double speed, double angle)
     {
-        if (!double.IsFinite(speed))
-        {
-            throw new ArgumentOutOfRangeException(nameof(speed), speed, $"Drive '{Name}': the speed command must be a finite number of mm/s.");
-        }
-
-        if (!double.IsFinite(angle))
-        {
-            throw new ArgumentOutOfRangeException(nameof(angle), angle, $"Drive '{Name}': the steering command must be a finite number of radians.");
-        }
-
+        RequireFinite(speed, nameof(speed), "mm/s");
+        RequireFinite(angle, nameof(angle), "radians");
         return TryWrite(static s => s.Self.Store(s.speed, s.angle), (Self: this, speed, angle));
     }
 
     /// <summary>Reads speed and angle atomically.</summary>
     /// <returns>(mm/s, rad).</returns>
-    public (double Speed, double Angle) Read() => ReadLocked(() => (_v, _angle));
+    public (double Speed, double Angle) Read()
+    {
+        lock (Pilot.GateLock)
+        {
+            return (_v, _angle);
+        }
+    }
 
     /// <inheritdoc/>
     protected override void ZeroCore()
     {
         _v = 0;
         _angle = 0;
+    }
+
+    private void RequireFinite(double value, string name, string unit)
+    {
+        if (!double.IsFinite(value))
+        {
+            throw new ArgumentOutOfRangeException(name, value, $"Drive '{Name}': the {name} command must be a finite number of {unit}.");
+        }
     }
 
     private void Store(double speed, double angle)

@@ -61,6 +61,9 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>How many times the watchdog stopped the vehicle.</summary>
     private long _watchdogStops;
 
+    /// <summary>When the watchdog last stopped the vehicle; a writer that could not be zeroed is retried one timeout later, not at once.</summary>
+    private long _lastWatchdogStop = long.MinValue;
+
     /// <summary>How many times the drives were zeroed.</summary>
     private long _zeroings;
 
@@ -206,6 +209,20 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <returns>rad.</returns>
     public virtual double ReadSteeringAngle() => DObject.Read().Angle;
 
+    /// <summary>
+    /// Binds a movement or condition written as a plain iterator to this pilot, so a DriveTask runs it
+    /// on this vehicle — its clock, its watchdog, its drives zeroed on a stop — rather than on
+    /// <see cref="Default"/>. Built-in movements take <see cref="MovementDefinition.Pilot"/> instead.
+    /// </summary>
+    /// <param name="sequence">The iterator.</param>
+    /// <returns>The same sequence, bound to this pilot.</returns>
+    /// <exception cref="ArgumentNullException"><paramref name="sequence"/> is null.</exception>
+    public IEnumerable<bool> Bind(IEnumerable<bool> sequence)
+    {
+        ArgumentNullException.ThrowIfNull(sequence);
+        return new MovementDefinition.BoundSequence(this, sequence);
+    }
+
     /// <summary>Adds a steering-wheel drive and registers it as a writer.</summary>
     /// <param name="name">The drive's name.</param>
     /// <returns>The drive's commanded state.</returns>
@@ -260,30 +277,26 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         long now = Clock.Timestamp;
         long timeoutNs = DriveClock.ToNanoseconds(Timeout);
         string? why = null;
-        DriveTask? task;
-        IDriveWriter[] writers;
-        lock (GateLock)
-        {
-            task = _current;
-            writers = _writers.ToArray();
-        }
-
-        if (task is not null)
+        (DriveTask? task, IDriveWriter[] writers) = Observe();
+        if (task is { State: DriveTaskState.Running })
         {
             long age = now - task.LastCycleTimestamp;
-            if (task.State == DriveTaskState.Running && age >= timeoutNs)
+            if (age >= timeoutNs)
             {
                 why = $"the last completed control cycle of '{task.Name}' was {age / 1e6:0.#} ms ago, DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
             }
         }
         else
         {
+            // No task, or one that is ending (after a normal end its drives are as it left them,
+            // and a slow finally must not leave them running unwatched).
+            string context = task is null ? "with no DriveTask running" : $"while DriveTask '{task.Name}' is ending";
             foreach (IDriveWriter w in writers)
             {
                 long age = now - w.LastWriteTimestamp;
                 if (!SafeIsZero(w) && age >= timeoutNs)
                 {
-                    why = $"drive '{w.Name}' has held a non-zero command for {age / 1e6:0.#} ms with no DriveTask running, DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
+                    why = $"drive '{w.Name}' has held a non-zero command for {age / 1e6:0.#} ms {context}, DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
                     break;
                 }
             }
@@ -294,17 +307,21 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             return false;
         }
 
-        Interlocked.Increment(ref _watchdogStops);
-        PilotLog.WatchdogFired(_logger, Name, why);
         try
         {
-            DriveStopCore(StopReason.Watchdog, why);
+            if (!DriveStopCore(StopReason.Watchdog, why, onlyIfCurrent: task))
+            {
+                return false; // the task checked has gone (another one may have started): plan again
+            }
         }
         catch (AggregateException ex)
         {
             PilotLog.ZeroFailed(_logger, Name, ex);
         }
 
+        Interlocked.Increment(ref _watchdogStops);
+        Volatile.Write(ref _lastWatchdogStop, now);
+        PilotLog.WatchdogFired(_logger, Name, why);
         return true;
     }
 
@@ -333,6 +350,11 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             Default = null;
         }
 
+        lock (GateLock)
+        {
+            _disposed = true; // from here on no write reaches a drive: the watchdog is going away
+        }
+
         try
         {
             DriveStopCore(StopReason.DriveStop, "the pilot was disposed");
@@ -342,7 +364,6 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             PilotLog.ZeroFailed(_logger, Name, ex);
         }
 
-        _disposed = true;
         _watchdogWake.Set();
         AppDomain.CurrentDomain.ProcessExit -= OnProcessExit;
         if (disposing && !ReferenceEquals(Thread.CurrentThread, _watchdogThread))
@@ -362,7 +383,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     }
 
     /// <summary>Whether a write may go through now. Under <see cref="GateLock"/>.</summary>
-    internal bool WritesAllowedUnderGate() => !_writesBlocked;
+    internal bool WritesAllowedUnderGate() => !_writesBlocked && !_disposed;
 
     /// <summary>After a write attempt, outside the lock.</summary>
     internal void AfterWrite(bool accepted)
@@ -383,6 +404,12 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     void IDriveTaskListener.OnStarting(DriveTask task)
     {
         ObjectDisposedException.ThrowIf(_disposed, this);
+        if (task.Interval >= Timeout)
+        {
+            throw new InvalidOperationException(
+                $"Pilot '{Name}': DriveTask '{task.Name}' would tick every {task.Interval.TotalMilliseconds:0.###} ms, but the watchdog's DriveTaskTimeout is {Timeout.TotalMilliseconds:0.###} ms; the interval must be shorter than the timeout, or the watchdog would stop every run.");
+        }
+
         lock (GateLock)
         {
             if (_current is { } running)
@@ -431,12 +458,26 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     }
 
     /// <summary>Blocks the running task's writes, zeroes everything, stops the task.</summary>
-    internal void DriveStopCore(StopReason reason, string detail)
+    internal void DriveStopCore(StopReason reason, string detail) => DriveStopCore(reason, detail, null, checkCurrent: false);
+
+    /// <summary>
+    /// As <see cref="DriveStopCore(StopReason, string)"/>, but only if the task driving the pilot is
+    /// still <paramref name="onlyIfCurrent"/> (null: still none); returns false, doing nothing, otherwise.
+    /// </summary>
+    private bool DriveStopCore(StopReason reason, string detail, DriveTask? onlyIfCurrent) =>
+        DriveStopCore(reason, detail, onlyIfCurrent, checkCurrent: true);
+
+    private bool DriveStopCore(StopReason reason, string detail, DriveTask? expected, bool checkCurrent)
     {
         DriveTask? task;
         lock (GateLock)
         {
             task = _current;
+            if (checkCurrent && !ReferenceEquals(task, expected))
+            {
+                return false;
+            }
+
             if (task is not null)
             {
                 _writesBlocked = true;
@@ -457,6 +498,17 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         if (failure is not null)
         {
             throw failure;
+        }
+
+        return true;
+    }
+
+    /// <summary>The task driving the pilot and its writers, read together.</summary>
+    private (DriveTask? Task, IDriveWriter[] Writers) Observe()
+    {
+        lock (GateLock)
+        {
+            return (_current, _writers.ToArray());
         }
     }
 
@@ -517,6 +569,12 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>The watchdog: sleeps until the moment a rule could first hold, then checks.</summary>
     private void WatchdogMain()
     {
+        if (!Clock.IsVirtual)
+        {
+            // At least the loop's priority, so a runaway loop cannot starve the thread that stops it.
+            ThreadTuning.Apply(DriveThreadPriority.RealTime);
+        }
+
         try
         {
             WatchdogLoop();
@@ -567,28 +625,31 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     private long NextCheck()
     {
         long timeoutNs = DriveClock.ToNanoseconds(Timeout);
-        DriveTask? task;
-        IDriveWriter[] writers;
-        lock (GateLock)
+        (DriveTask? task, IDriveWriter[] writers) = Observe();
+        if (task is { State: DriveTaskState.Running })
         {
-            task = _current;
-            writers = _writers.ToArray();
+            return DriveClock.SaturatingAdd(task.LastCycleTimestamp, timeoutNs);
         }
 
-        if (task is not null)
-        {
-            return task.State == DriveTaskState.Running
-                ? DriveClock.SaturatingAdd(task.LastCycleTimestamp, timeoutNs)
-                : long.MaxValue;
-        }
-
+        // A writer still non-zero after the watchdog's last stop failed to zero: retry one timeout
+        // after that attempt, not at once (which would spin the watchdog and flood the log).
+        long lastStop = Volatile.Read(ref _lastWatchdogStop);
         long next = long.MaxValue;
+        bool foreignWriter = false;
         foreach (IDriveWriter w in writers)
         {
+            foreignWriter |= w is not DriveWriter;
             if (!SafeIsZero(w))
             {
-                next = Math.Min(next, DriveClock.SaturatingAdd(w.LastWriteTimestamp, timeoutNs));
+                next = Math.Min(next, DriveClock.SaturatingAdd(Math.Max(w.LastWriteTimestamp, lastStop), timeoutNs));
             }
+        }
+
+        // Writers that do not derive from DriveWriter cannot wake the watchdog when they are
+        // written: look at them at least once a timeout.
+        if (foreignWriter)
+        {
+            next = Math.Min(next, DriveClock.SaturatingAdd(Clock.Timestamp, timeoutNs));
         }
 
         return next;

@@ -122,6 +122,11 @@ public sealed partial class DriveTask
     {
         _conditionParticipant?.Attach();
         t_current = this;
+        if (!_clock.IsVirtual)
+        {
+            ThreadTuning.Apply(_priorityAsked); // conditions keep up with the loop they guard
+        }
+
         try
         {
             PollConditions();

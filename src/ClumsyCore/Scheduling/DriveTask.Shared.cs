@@ -19,12 +19,12 @@ public sealed partial class DriveTask
     public DriveTaskScheduler? Scheduler { get; private set; }
 
     /// <summary>Starts the movement on the shared scheduler (instead of a thread).</summary>
-    private void StartShared(DriveTaskScheduler scheduler)
+    private void StartShared(DriveTaskScheduler scheduler, DriveTaskScheduler.Worker worker)
     {
         Scheduler = scheduler;
-        _worker = scheduler.Assign();
         _movementWork = new MovementWork(this);
-        _worker.Add(_movementWork, _t0);
+        worker.Add(_movementWork, _t0);
+        _worker = worker;
     }
 
     /// <summary>Adds (or wakes) the conditions' work on the shared worker. Call outside the lock.</summary>

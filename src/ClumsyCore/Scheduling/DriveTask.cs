@@ -123,6 +123,9 @@ public sealed partial class DriveTask
     /// <summary>The exception that decided the outcome, if any. Under <see cref="_lock"/>.</summary>
     private ExceptionDispatchInfo? _error;
 
+    /// <summary>When the stop was decided, or -1. Under <see cref="_lock"/>.</summary>
+    private long _stopTimestamp = -1;
+
     /// <summary>What stopped the task, in words. Under <see cref="_lock"/>.</summary>
     private string _detail = string.Empty;
 
@@ -295,6 +298,30 @@ public sealed partial class DriveTask
     /// <summary>The timestamp of the first deadline.</summary>
     public long StartTimestamp => _t0;
 
+    /// <summary>When the stop (of any kind, a normal end included) was decided, on <see cref="Clock"/>; -1 while running.</summary>
+    public long StopTimestamp
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _stopTimestamp;
+            }
+        }
+    }
+
+    /// <summary>What ended the task, in words (for the watchdog: how old the last cycle was); empty while running.</summary>
+    public string StopDetail
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _detail;
+            }
+        }
+    }
+
     /// <summary>The lateness histogram's non-empty buckets (lower ns, upper ns, count), for plots.</summary>
     /// <returns>A copy of the buckets.</returns>
     public IReadOnlyList<(long LowerNs, long UpperNs, int Count)> GetLatenessHistogram() => _stats.LatenessBuckets();
@@ -423,8 +450,10 @@ public sealed partial class DriveTask
         _t0 = _clock.Timestamp;
         _lastCycle = _t0;
         _pendingWorkers = 1;
+        DriveTaskScheduler.Worker? worker = null;
         try
         {
+            worker = _scheduler?.Assign();
             _listener?.OnStarting(this);
         }
         catch
@@ -436,19 +465,41 @@ public sealed partial class DriveTask
         }
 
         DriveTaskTelemetry.TaskStarted();
-        if (_scheduler is not null)
+        try
         {
-            StartShared(_scheduler);
-            return;
-        }
+            if (worker is not null)
+            {
+                StartShared(_scheduler!, worker);
+                return;
+            }
 
-        _loopParticipant = _clock.AddParticipant(Name);
-        _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
+            _loopParticipant = _clock.AddParticipant(Name);
+            _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
+            {
+                IsBackground = true,
+                Name = Name,
+            };
+            _loopThread.Start();
+        }
+        catch
         {
-            IsBackground = true,
-            Name = Name,
-        };
-        _loopThread.Start();
+            // Nothing ran: give the vehicle back and leave no participant or registration behind.
+            _loopParticipant?.Leave();
+            _loopThread = null;
+            s_running.TryRemove(enumerator, out _);
+            _state = (int)DriveTaskState.Ended;
+            DriveTaskTelemetry.TaskEnded(StopReason.Faulted);
+            try
+            {
+                _listener?.OnEnded(this);
+            }
+            finally
+            {
+                enumerator.Dispose();
+            }
+
+            throw;
+        }
     }
 
     private void ThrowIfOwnThread(string what)
@@ -463,23 +514,41 @@ public sealed partial class DriveTask
     /// <summary>Decides the outcome (first caller wins), tells the pilot, wakes the threads.</summary>
     private bool TryStop(StopReason reason, int stoppedReason, Exception? error, string detail)
     {
+        bool late;
         lock (_lock)
         {
-            if (_state != (int)DriveTaskState.Running)
+            late = _state != (int)DriveTaskState.Running;
+            if (late)
             {
                 if (error is not null)
                 {
                     _suppressed.Add(error);
                 }
+            }
+            else
+            {
+                _state = (int)DriveTaskState.Stopping;
+                _stopTimestamp = _clock.Timestamp;
+                _reason = reason;
+                _stoppedReason = stoppedReason;
+                _error = error is null ? null : ExceptionDispatchInfo.Capture(error);
+                _detail = detail;
 
-                return false;
+                // The stopper counts as a worker until the pilot has been told (drives zeroed): the
+                // loop may see Stopping and wind up at once, but the task cannot end before that.
+                _pendingWorkers++;
+            }
+        }
+
+        if (late)
+        {
+            // An exception after the outcome was decided: kept in SuppressedExceptions and logged, never swallowed.
+            if (error is not null)
+            {
+                DriveTaskTelemetry.Failure(_logger, Name, detail + " after the task had started stopping", error);
             }
 
-            _state = (int)DriveTaskState.Stopping;
-            _reason = reason;
-            _stoppedReason = stoppedReason;
-            _error = error is null ? null : ExceptionDispatchInfo.Capture(error);
-            _detail = detail;
+            return false;
         }
 
         if (error is not null)
@@ -487,10 +556,18 @@ public sealed partial class DriveTask
             DriveTaskTelemetry.Failure(_logger, Name, detail, error);
         }
 
-        NotifyStopping(reason);
-        _interrupt.Set();
-        _conditionWake.Set();
-        WakeSharedForStop();
+        try
+        {
+            NotifyStopping(reason);
+            _interrupt.Set();
+            _conditionWake.Set();
+            WakeSharedForStop();
+        }
+        finally
+        {
+            WorkerDone();
+        }
+
         return true;
     }
 
@@ -549,6 +626,8 @@ public sealed partial class DriveTask
                 {
                     _suppressed.Add(again);
                 }
+
+                DriveTaskTelemetry.Failure(_logger, Name, "the vehicle failed to zero its drives after " + what, again);
             }
         }
     }

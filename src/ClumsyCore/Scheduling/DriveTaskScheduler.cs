@@ -198,6 +198,7 @@ public sealed class DriveTaskScheduler : IDisposable
         {
             lock (_lock)
             {
+                ObjectDisposedException.ThrowIf(_shuttingDown, _owner);
                 _tasks.Add(work.Task);
                 work.Version++;
                 _agenda.Enqueue((work, work.Version), (deadline, work.Task.Id, work.Order));

@@ -132,13 +132,15 @@ internal sealed unsafe class RealTimeClock : DriveClock
         public RealTimeSignal(RealTimeClock clock)
             : base(clock)
         {
+            // Made before anyone can wait or set, so no wake-up can be lost between the two.
+            Fallback = LinuxNative.IsSupported ? null! : new ManualResetEventSlim(false);
         }
 
         /// <summary>The futex word: 1 when set. Pinned, so its address is stable.</summary>
         public int[] Word { get; } = GC.AllocateArray<int>(1, pinned: true);
 
-        /// <summary>The event used off Linux.</summary>
-        public ManualResetEventSlim Fallback => field ??= new ManualResetEventSlim(IsSet);
+        /// <summary>The event used off Linux (null on Linux, where the futex word is enough).</summary>
+        public ManualResetEventSlim Fallback { get; }
 
         public override bool IsSet => Volatile.Read(ref Word[0]) != 0;
 

@@ -83,6 +83,8 @@ public sealed class WatchdogTests
         Assert.Equal(VirtualTime.Ms(100), stallStart);
         Assert.InRange(zero, stallStart, stallStart + VirtualTime.Ms(300 + 20));
         Assert.Equal(VirtualTime.Ms(80 + 300), zero); // last completed cycle at 80 ms, plus the timeout
+        Assert.Equal(VirtualTime.Ms(80 + 300), task.StopTimestamp);
+        Assert.Contains("ms ago", task.StopDetail, StringComparison.Ordinal);
         Assert.Equal(stallStart + VirtualTime.Ms(2000), stallEnd); // the iterator was not killed
         Assert.True(pilot.AllDrivesZero());
         Assert.True(pilot.RefusedWrites >= 2);
