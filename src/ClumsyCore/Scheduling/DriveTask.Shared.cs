@@ -23,8 +23,17 @@ public sealed partial class DriveTask
     {
         Scheduler = scheduler;
         _movementWork = new MovementWork(this);
-        worker.Add(_movementWork, _t0);
-        _worker = worker;
+        _worker = worker; // before Add: the worker may run the first tick at once, and it reads this
+        try
+        {
+            worker.Add(_movementWork, _t0);
+        }
+        catch
+        {
+            _worker = null;
+            Scheduler = null;
+            throw;
+        }
     }
 
     /// <summary>Adds (or wakes) the conditions' work on the shared worker. Call outside the lock.</summary>

@@ -430,11 +430,9 @@ public sealed class VirtualClock : DriveClock
                 return;
             }
 
-            while (Volatile.Read(ref _state) != 1)
-            {
-                _event.Wait();
-            }
-
+            // Announced as sleeping: the release that follows sees 2 and sets the event, so wait for
+            // that very Set (never skip it on seeing 1, or it would be left set and a later wait would spin).
+            _event.Wait();
             _event.Reset();
             Volatile.Write(ref _state, 0);
         }

@@ -246,6 +246,32 @@ public sealed class SharedSchedulerTests
         Assert.True(pilot.AllDrivesZero());
     }
 
+    [Fact]
+    public void RealTime_StartDoUntilWait_RaceWithTheWorkersFirstTick()
+    {
+        using var s = DriveTaskScheduler.Create(DriveClock.RealTime, 1, "rt");
+        var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(2), Scheduler = s };
+        static IEnumerable<bool> Forever()
+        {
+            while (true)
+            {
+                yield return true;
+            }
+        }
+
+        for (int i = 0; i < 50; i++)
+        {
+            var task = DriveTask.WaitDriveTaskBegin(Forever(), options);
+            int id = task.DoUntil(FiresAfter(1));
+            Assert.Equal(id, task.Wait());
+            Assert.Equal(StopReason.ConditionFired, task.StopReason);
+        }
+
+        var stopped = DriveTask.WaitDriveTaskBegin(Forever(), options);
+        stopped.Stop();
+        Assert.Throws<DriveStoppedException>(() => stopped.Wait());
+    }
+
     private static IEnumerable<bool> FiresAfter(int polls)
     {
         for (int i = 0; ; i++)
