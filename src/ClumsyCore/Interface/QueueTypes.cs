@@ -24,6 +24,12 @@ public enum QueueItemState
 /// <param name="Run">The work; runs on the queue's thread.</param>
 public sealed record QueueAction(string Name, Action Run)
 {
+    /// <summary>A name for progress displays and logs.</summary>
+    public string Name { get; init; } = Name ?? throw new ArgumentNullException(nameof(Name));
+
+    /// <summary>The work; runs on the queue's thread.</summary>
+    public Action Run { get; init; } = Run ?? throw new ArgumentNullException(nameof(Run));
+
     /// <summary>Makes an unnamed action.</summary>
     /// <param name="run">The work.</param>
     public static implicit operator QueueAction(Action run) => FromAction(run);

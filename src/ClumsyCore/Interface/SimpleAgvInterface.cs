@@ -19,7 +19,8 @@ namespace ClumsyCore;
 /// trace. The queue stays usable: rows queued after a stop run normally.</para>
 /// <para><b>Threads.</b> Every public member may be called from any thread; none blocks except
 /// <see cref="WaitIdle"/> and <see cref="Dispose"/>. <see cref="Changed"/> is raised on the queue's
-/// thread, outside any lock; a handler that throws is logged and does not stop the queue. On a
+/// thread — except the Skipped events of <see cref="Stop"/>, raised on the thread that called it —
+/// outside any lock; a handler that throws is logged and does not stop the queue. On a
 /// <see cref="VirtualClock"/> the queue's thread takes part in the clock.</para>
 /// </remarks>
 public sealed class SimpleAgvInterface : IDisposable
