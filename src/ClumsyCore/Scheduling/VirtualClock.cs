@@ -131,14 +131,9 @@ public sealed class VirtualClock : DriveClock
         Participant? next;
         lock (_lock)
         {
-            if (vs is not null && vs.IsSetUnderLock)
+            if (EndsAtOnce(deadline, vs, out bool signaled))
             {
-                return true;
-            }
-
-            if (deadline <= _now)
-            {
-                return false;
+                return signaled;
             }
 
             Park(me, deadline, vs);
@@ -155,6 +150,13 @@ public sealed class VirtualClock : DriveClock
         return me.WokenBySignal;
     }
 
+    /// <summary>Whether a wait is over before it starts: its signal is set, or its deadline has come. Under the lock.</summary>
+    private bool EndsAtOnce(long deadline, VirtualSignal? vs, out bool signaled)
+    {
+        signaled = vs is not null && vs.IsSetUnderLock;
+        return signaled || deadline <= _now;
+    }
+
     /// <summary>A thread that is not a participant takes part for the length of one wait.</summary>
     private bool WaitAsVisitor(long deadline, VirtualSignal? vs)
     {
@@ -162,14 +164,9 @@ public sealed class VirtualClock : DriveClock
         Participant? next;
         lock (_lock)
         {
-            if (vs is not null && vs.IsSetUnderLock)
+            if (EndsAtOnce(deadline, vs, out bool signaled))
             {
-                return true;
-            }
-
-            if (deadline <= _now)
-            {
-                return false;
+                return signaled;
             }
 
             p = new Participant(this, "visitor", _nextSeq++);
