@@ -171,6 +171,13 @@ public sealed partial class DriveTask
             throw new ArgumentOutOfRangeException(nameof(options), interval, $"DriveTask '{Name}': the interval must be between 50 µs and 1 s.");
         }
 
+        if (_scheduler is not null && interval <= _scheduler.Tolerance)
+        {
+            throw new ArgumentException(
+                $"DriveTask '{Name}': its interval ({interval.TotalMilliseconds} ms) is not longer than the tolerance ({_scheduler.Tolerance.TotalMilliseconds} ms) of the scheduler '{_scheduler.Name}', so every tick would overrun. Use a longer interval or a scheduler with a smaller tolerance.",
+                nameof(options));
+        }
+
         _periodNs = DriveClock.ToNanoseconds(interval);
         _logger = options.Logger ?? s_logger;
         _priorityAsked = options.Priority;

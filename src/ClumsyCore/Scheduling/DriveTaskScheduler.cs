@@ -28,14 +28,19 @@ public sealed class DriveTaskScheduler : IDisposable
     /// <summary>Whether the scheduler has been disposed.</summary>
     private volatile bool _disposed;
 
-    private DriveTaskScheduler(DriveClock clock, int workers, string name, DriveThreadPriority priority)
+    /// <summary>The longest tolerance <see cref="Create"/> accepts.</summary>
+    private static readonly TimeSpan s_maxTolerance = TimeSpan.FromMilliseconds(100);
+
+    private DriveTaskScheduler(DriveClock clock, int workers, string name, DriveThreadPriority priority, TimeSpan tolerance)
     {
         Clock = clock;
         Name = name;
+        Tolerance = tolerance;
+        long toleranceNs = DriveClock.ToNanoseconds(tolerance);
         _workers = new Worker[workers];
         for (int i = 0; i < workers; i++)
         {
-            _workers[i] = new Worker(this, $"{name}.worker{i}", priority);
+            _workers[i] = new Worker(this, $"{name}.worker{i}", priority, toleranceNs);
         }
     }
 
@@ -44,6 +49,12 @@ public sealed class DriveTaskScheduler : IDisposable
 
     /// <summary>The scheduler's name (its threads are named after it).</summary>
     public string Name { get; }
+
+    /// <summary>
+    /// How late past its deadline a tick may start so that a worker can run it in the same wake-up as
+    /// others (zero: every deadline is its own wake-up). See <see cref="Create"/>.
+    /// </summary>
+    public TimeSpan Tolerance { get; }
 
     /// <summary>How many worker threads it has.</summary>
     public int WorkerCount => _workers.Length;
@@ -56,16 +67,30 @@ public sealed class DriveTaskScheduler : IDisposable
     /// <param name="workers">Worker threads, 1 – 64. Default 1.</param>
     /// <param name="name">A name for its threads.</param>
     /// <param name="priority">The priority its workers ask the operating system for.</param>
+    /// <param name="tolerance">
+    /// How late a tick may start so that a worker can run it together with the other ticks due
+    /// within that window, in one wake-up: 0 (the default) to 100 ms. Zero wakes the worker at every
+    /// deadline. For a fleet of tasks started at different moments, a tolerance of a few hundred
+    /// microseconds turns thousands of separate wake-ups a second into a few, which is most of the
+    /// CPU a large fleet costs; every tick is then up to <paramref name="tolerance"/> late (still on
+    /// its own slot, no drift). Stops and new conditions are never delayed by it. A task whose
+    /// interval is not longer than the tolerance is refused when it starts.
+    /// </param>
     /// <returns>The scheduler; dispose it when done.</returns>
-    /// <exception cref="ArgumentNullException"><paramref name="clock"/> is null.</exception>
-    /// <exception cref="ArgumentOutOfRangeException"><paramref name="workers"/> out of range.</exception>
-    public static DriveTaskScheduler Create(DriveClock clock, int workers = 1, string name = "DriveTaskScheduler", DriveThreadPriority priority = DriveThreadPriority.Raised)
+    /// <exception cref="ArgumentNullException"><paramref name="clock"/> or <paramref name="name"/> is null.</exception>
+    /// <exception cref="ArgumentOutOfRangeException"><paramref name="workers"/> or <paramref name="tolerance"/> out of range.</exception>
+    public static DriveTaskScheduler Create(DriveClock clock, int workers = 1, string name = "DriveTaskScheduler", DriveThreadPriority priority = DriveThreadPriority.Raised, TimeSpan tolerance = default)
     {
         ArgumentNullException.ThrowIfNull(clock);
         ArgumentNullException.ThrowIfNull(name);
         ArgumentOutOfRangeException.ThrowIfLessThan(workers, 1);
         ArgumentOutOfRangeException.ThrowIfGreaterThan(workers, 64);
-        return new DriveTaskScheduler(clock, workers, name, priority);
+        if (tolerance < TimeSpan.Zero || tolerance > s_maxTolerance)
+        {
+            throw new ArgumentOutOfRangeException(nameof(tolerance), tolerance, $"The scheduler's tolerance must be between 0 and {s_maxTolerance.TotalMilliseconds} ms.");
+        }
+
+        return new DriveTaskScheduler(clock, workers, name, priority, tolerance);
     }
 
     /// <summary>Stops every task still running on the scheduler, waits for them to end and ends the workers.</summary>
@@ -109,7 +134,11 @@ public sealed class DriveTaskScheduler : IDisposable
         {
             Task = task;
             Order = order;
+            SortKey = (task.Id * 2) + order;
         }
+
+        /// <summary>Orders work due at one instant: by task id, the movement before the conditions.</summary>
+        public long SortKey { get; }
 
         /// <summary>The task.</summary>
         public DriveTask Task { get; }
@@ -131,13 +160,23 @@ public sealed class DriveTaskScheduler : IDisposable
     }
 
     /// <summary>One worker thread and its agenda.</summary>
+    /// <remarks>
+    /// The agenda is the worker thread's alone: one bucket per deadline, holding the work due then in
+    /// (task id, order) order, and a heap of the buckets' deadlines. Tasks that share a deadline (a
+    /// fleet started at one instant, a simulation) cost one heap operation per instant, not one per
+    /// task, and no lock is taken per tick. Other threads hand work over through the inbox and the
+    /// urgent list, under the lock, and wake the worker.
+    /// </remarks>
     internal sealed class Worker
     {
-        /// <summary>Guards the agenda and the urgent list.</summary>
+        /// <summary>Guards the inbox, the urgent list, the live tasks and the shutdown flag.</summary>
         private readonly Lock _lock = new();
 
-        /// <summary>Work by (deadline, task id, order); stale entries skipped.</summary>
-        private readonly PriorityQueue<(Work Work, long Version), (long Deadline, long TaskId, int Order)> _agenda = new();
+        /// <summary>New work from other threads (work, first deadline), moved to the agenda by the worker.</summary>
+        private List<(Work Work, long Deadline)> _inbox = [];
+
+        /// <summary>The inbox being processed (swapped with <see cref="_inbox"/>).</summary>
+        private List<(Work Work, long Deadline)> _inboxSpare = [];
 
         /// <summary>Work to replan at once.</summary>
         private List<Work> _urgent = [];
@@ -147,6 +186,18 @@ public sealed class DriveTaskScheduler : IDisposable
 
         /// <summary>Live tasks, to stop them on dispose.</summary>
         private readonly HashSet<DriveTask> _tasks = [];
+
+        /// <summary>The buckets by deadline. Worker thread only.</summary>
+        private readonly Dictionary<long, Bucket> _buckets = [];
+
+        /// <summary>The buckets' deadlines, earliest first. Worker thread only.</summary>
+        private readonly PriorityQueue<Bucket, long> _deadlines = new();
+
+        /// <summary>Emptied buckets for reuse. Worker thread only.</summary>
+        private readonly Stack<Bucket> _spareBuckets = new();
+
+        /// <summary>The bucket last added to (most work due next goes to the same one). Worker thread only.</summary>
+        private Bucket? _lastBucket;
 
         /// <summary>Wakes the worker.</summary>
         private readonly ClockSignal _wake;
@@ -163,13 +214,17 @@ public sealed class DriveTaskScheduler : IDisposable
         /// <summary>The priority its thread asks for.</summary>
         private readonly DriveThreadPriority _asked;
 
+        /// <summary>How late, in nanoseconds, the worker may wake to run several deadlines in one go.</summary>
+        private readonly long _toleranceNs;
+
         /// <summary>Whether the worker should end once its tasks have ended.</summary>
         private bool _shuttingDown;
 
-        public Worker(DriveTaskScheduler owner, string name, DriveThreadPriority priority)
+        public Worker(DriveTaskScheduler owner, string name, DriveThreadPriority priority, long toleranceNs)
         {
             _owner = owner;
             _asked = priority;
+            _toleranceNs = toleranceNs;
             _wake = owner.Clock.CreateSignal();
             _exited = owner.Clock.CreateSignal();
             _thread = owner.Clock.StartThread(name, Main);
@@ -200,11 +255,10 @@ public sealed class DriveTaskScheduler : IDisposable
             {
                 ObjectDisposedException.ThrowIf(_shuttingDown, _owner);
                 _tasks.Add(work.Task);
-                work.Version++;
-                _agenda.Enqueue((work, work.Version), (deadline, work.Task.Id, work.Order));
+                _inbox.Add((work, deadline));
             }
 
-            _wake.Set();
+            WakeUnlessSelf();
         }
 
         /// <summary>Asks for <paramref name="work"/> to be replanned at once; any thread.</summary>
@@ -215,7 +269,7 @@ public sealed class DriveTaskScheduler : IDisposable
                 _urgent.Add(work);
             }
 
-            _wake.Set();
+            WakeUnlessSelf();
         }
 
         /// <summary>The task has ended: forget it.</summary>
@@ -226,7 +280,7 @@ public sealed class DriveTaskScheduler : IDisposable
                 _tasks.Remove(task);
             }
 
-            _wake.Set();
+            WakeUnlessSelf();
         }
 
         public void StopAll()
@@ -258,6 +312,15 @@ public sealed class DriveTaskScheduler : IDisposable
             }
         }
 
+        /// <summary>Wakes the worker, unless this is the worker (it looks at its inbox before it sleeps).</summary>
+        private void WakeUnlessSelf()
+        {
+            if (!IsCurrentThread)
+            {
+                _wake.Set();
+            }
+        }
+
         private void Main()
         {
             try
@@ -277,90 +340,104 @@ public sealed class DriveTaskScheduler : IDisposable
             while (true)
             {
                 _wake.Reset();
-                List<Work> urgent;
-                lock (_lock)
-                {
-                    urgent = _urgent;
-                    _urgent = _urgentSpare;
-                    _urgentSpare = urgent;
-                }
-
-                foreach (Work w in urgent)
-                {
-                    if (!w.IsFinished)
-                    {
-                        Reschedule(w, w.Replan());
-                    }
-                }
-
-                urgent.Clear();
+                TakeHandedOver();
                 RunDue(clock);
 
-                long next;
                 lock (_lock)
                 {
-                    if (_shuttingDown && _tasks.Count == 0 && _urgent.Count == 0)
+                    if (_inbox.Count > 0 || _urgent.Count > 0)
+                    {
+                        // Handed over while running (by the worker itself, or just before the reset).
+                        continue;
+                    }
+
+                    if (_shuttingDown && _tasks.Count == 0)
                     {
                         return;
                     }
-
-                    next = PeekLive(out _);
                 }
 
+                long next = NextDeadline();
                 if (next == long.MaxValue)
                 {
                     clock.Wait(_wake);
                 }
                 else
                 {
-                    clock.WaitUntil(next, _wake);
+                    // With a tolerance, sleep a little past the earliest deadline so that the ticks due
+                    // in between run in the same wake-up (each at most the tolerance late).
+                    clock.WaitUntil(_toleranceNs == 0 || next > long.MaxValue - _toleranceNs ? next : next + _toleranceNs, _wake);
                 }
             }
         }
 
-        /// <summary>Runs every piece of work whose deadline has come, in (deadline, task, order) order.</summary>
+        /// <summary>Moves new work to the agenda and replans urgent work.</summary>
+        private void TakeHandedOver()
+        {
+            List<(Work Work, long Deadline)> inbox;
+            List<Work> urgent;
+            lock (_lock)
+            {
+                inbox = _inbox;
+                _inbox = _inboxSpare;
+                _inboxSpare = inbox;
+                urgent = _urgent;
+                _urgent = _urgentSpare;
+                _urgentSpare = urgent;
+            }
+
+            foreach ((Work w, long deadline) in inbox)
+            {
+                w.Version++;
+                Schedule(w, deadline);
+            }
+
+            inbox.Clear();
+            foreach (Work w in urgent)
+            {
+                if (!w.IsFinished)
+                {
+                    Reschedule(w, w.Replan());
+                }
+            }
+
+            urgent.Clear();
+        }
+
+        /// <summary>Runs every bucket whose deadline has come, each in (task, order) order.</summary>
         private void RunDue(DriveClock clock)
         {
-            while (true)
+            long now = clock.Timestamp;
+            while (_deadlines.TryPeek(out Bucket? bucket, out long deadline) && deadline <= now)
             {
-                Work? due = null;
-                lock (_lock)
+                _deadlines.Dequeue();
+                _buckets.Remove(deadline);
+                if (ReferenceEquals(_lastBucket, bucket))
                 {
-                    long deadline = PeekLive(out Work? w);
-                    if (w is not null && deadline <= clock.Timestamp)
+                    _lastBucket = null;
+                }
+
+                bucket.SortIfNeeded();
+                Entry[] items = bucket.Items;
+                int count = bucket.Count;
+                for (int i = 0; i < count; i++)
+                {
+                    Entry e = items[i];
+                    Work w = e.Work;
+                    if (!w.IsFinished && w.Version == e.Version)
                     {
-                        _agenda.Dequeue();
-                        due = w;
+                        Reschedule(w, w.Run());
                     }
                 }
 
-                if (due is null)
-                {
-                    return;
-                }
-
-                Reschedule(due, due.Run());
+                bucket.Clear();
+                _spareBuckets.Push(bucket);
+                now = clock.Timestamp;
             }
         }
 
-        /// <summary>The earliest live deadline (dropping stale entries); under the lock.</summary>
-        private long PeekLive(out Work? work)
-        {
-            while (_agenda.TryPeek(out (Work Work, long Version) e, out (long Deadline, long TaskId, int Order) key))
-            {
-                if (e.Work.IsFinished || e.Work.Version != e.Version)
-                {
-                    _agenda.Dequeue();
-                    continue;
-                }
-
-                work = e.Work;
-                return key.Deadline;
-            }
-
-            work = null;
-            return long.MaxValue;
-        }
+        /// <summary>The earliest deadline on the agenda, or <see cref="long.MaxValue"/>.</summary>
+        private long NextDeadline() => _deadlines.TryPeek(out _, out long deadline) ? deadline : long.MaxValue;
 
         private void Reschedule(Work w, long result)
         {
@@ -370,13 +447,85 @@ public sealed class DriveTaskScheduler : IDisposable
                 return;
             }
 
-            lock (_lock)
+            w.Version++;
+            if (result != Work.Idle)
             {
-                w.Version++;
-                if (result != Work.Idle)
+                Schedule(w, result);
+            }
+        }
+
+        /// <summary>Puts <paramref name="w"/> (at its current version) in the bucket of <paramref name="deadline"/>.</summary>
+        private void Schedule(Work w, long deadline)
+        {
+            Bucket? b = _lastBucket;
+            if (b is null || b.Deadline != deadline)
+            {
+                if (!_buckets.TryGetValue(deadline, out b))
                 {
-                    _agenda.Enqueue((w, w.Version), (result, w.Task.Id, w.Order));
+                    b = _spareBuckets.Count > 0 ? _spareBuckets.Pop() : new Bucket();
+                    b.Deadline = deadline;
+                    _buckets.Add(deadline, b);
+                    _deadlines.Enqueue(b, deadline);
                 }
+
+                _lastBucket = b;
+            }
+
+            b.Add(new Entry(w, w.Version));
+        }
+
+        /// <summary>An agenda entry: the work and the version it was scheduled at (older ones are stale).</summary>
+        private readonly record struct Entry(Work Work, long Version);
+
+        /// <summary>The work due at one deadline.</summary>
+        private sealed class Bucket
+        {
+            /// <summary>Orders entries by (task id, order): movement before conditions, lower ids first.</summary>
+            private static readonly Comparer<Entry> s_byTask = Comparer<Entry>.Create(static (a, b) => a.Work.SortKey.CompareTo(b.Work.SortKey));
+
+            /// <summary>Whether <see cref="Items"/> is out of (task, order) order.</summary>
+            private bool _unsorted;
+
+            /// <summary>The deadline.</summary>
+            public long Deadline { get; set; }
+
+            /// <summary>The entries (the first <see cref="Count"/>).</summary>
+            public Entry[] Items { get; private set; } = new Entry[4];
+
+            /// <summary>How many entries.</summary>
+            public int Count { get; private set; }
+
+            public void Add(Entry e)
+            {
+                if (Count == Items.Length)
+                {
+                    Entry[] bigger = new Entry[Items.Length * 2];
+                    Array.Copy(Items, bigger, Count);
+                    Items = bigger;
+                }
+
+                if (Count > 0 && !_unsorted && Items[Count - 1].Work.SortKey > e.Work.SortKey)
+                {
+                    _unsorted = true;
+                }
+
+                Items[Count++] = e;
+            }
+
+            public void SortIfNeeded()
+            {
+                if (_unsorted)
+                {
+                    Array.Sort(Items, 0, Count, s_byTask);
+                    _unsorted = false;
+                }
+            }
+
+            public void Clear()
+            {
+                Array.Clear(Items, 0, Count);
+                Count = 0;
+                _unsorted = false;
             }
         }
     }

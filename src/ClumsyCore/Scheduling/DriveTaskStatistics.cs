@@ -47,9 +47,17 @@ public readonly record struct DriveTaskStatistics(
 /// <summary>
 /// A log-linear histogram of non-negative nanosecond values: exact below 32, then 32 buckets
 /// per power of two (relative error under 3 %), up to about 2^40 ns (18 min). Fixed size; no
-/// allocation after construction. Not thread-safe: the owner locks.
+/// allocation after construction. One writer; readers on other threads may read while it writes.
 /// </summary>
-internal sealed class LatencyHistogram
+/// <remarks>
+/// A struct with its buckets inline, kept as a field of its owner (never copied): its counters and
+/// its first buckets share a cache line with each other, so a tick touches one or two lines of it
+/// instead of three (which is most of what 10,000 tasks on one thread cost per tick).
+/// <para>Written by one thread without a lock; every counter is read and written whole (volatile
+/// 64-bit accesses), so a reader on another thread never sees a torn value, only a summary that
+/// may be one sample behind in some of its parts while a sample is being added.</para>
+/// </remarks>
+internal struct LatencyHistogram
 {
     /// <summary>Sub-buckets per power of two, as a shift.</summary>
     private const int SubBits = 5;
@@ -60,8 +68,8 @@ internal sealed class LatencyHistogram
     /// <summary>The highest power of two tracked; larger values land in the last bucket.</summary>
     private const int MaxExponent = 40;
 
-    /// <summary>Counts per bucket.</summary>
-    private readonly int[] _counts = new int[((MaxExponent - SubBits + 1) * Sub) + Sub];
+    /// <summary>Number of buckets.</summary>
+    private const int BucketCount = ((MaxExponent - SubBits + 1) * Sub) + Sub;
 
     /// <summary>Number of samples.</summary>
     private long _count;
@@ -69,14 +77,17 @@ internal sealed class LatencyHistogram
     /// <summary>Sum of samples, for the mean.</summary>
     private double _sum;
 
-    /// <summary>Smallest sample.</summary>
-    private long _min = long.MaxValue;
+    /// <summary>Smallest sample (meaningful once <see cref="_count"/> &gt; 0).</summary>
+    private long _min;
 
     /// <summary>Largest sample.</summary>
     private long _max;
 
+    /// <summary>Counts per bucket, inline (after the counters, so bucket 0 is next to them).</summary>
+    private Counts _counts;
+
     /// <summary>Number of samples.</summary>
-    public long Count => _count;
+    public readonly long Count => Volatile.Read(in _count);
 
     /// <summary>Adds one sample (negative values count as 0).</summary>
     public void Record(long value)
@@ -87,53 +98,67 @@ internal sealed class LatencyHistogram
         }
 
         _counts[IndexOf(value)]++;
-        _count++;
-        _sum += value;
-        if (value < _min)
+        long n = _count;
+        if (n == 0 || value < _min)
         {
-            _min = value;
+            Volatile.Write(ref _min, value);
         }
 
         if (value > _max)
         {
-            _max = value;
+            Volatile.Write(ref _max, value);
         }
+
+        Volatile.Write(ref _sum, _sum + value);
+        Volatile.Write(ref _count, n + 1);
     }
 
     /// <summary>Summarises the samples so far.</summary>
-    public LatencySummary Summarize() => _count == 0
-        ? default
-        : new LatencySummary(_count, _min, _sum / _count, Percentile(0.50), Percentile(0.99), Percentile(0.999), _max);
-
-    /// <summary>The value below which a fraction <paramref name="q"/> of samples lie (bucket midpoint, clamped to min/max).</summary>
-    public long Percentile(double q)
+    public readonly LatencySummary Summarize()
     {
-        if (_count == 0)
+        long n = Volatile.Read(in _count);
+        if (n == 0)
         {
-            return 0;
+            return default;
         }
 
-        long rank = Math.Max(1, (long)Math.Ceiling(q * _count));
+        long min = Volatile.Read(in _min);
+        long max = Volatile.Read(in _max);
+        double mean = Volatile.Read(in _sum) / n;
+        return new LatencySummary(n, min, mean, Percentile(0.50, n, min, max), Percentile(0.99, n, min, max), Percentile(0.999, n, min, max), max);
+    }
+
+    /// <summary>The value below which a fraction <paramref name="q"/> of samples lie (bucket midpoint, clamped to min/max).</summary>
+    public readonly long Percentile(double q)
+    {
+        long n = Volatile.Read(in _count);
+        return n == 0 ? 0 : Percentile(q, n, Volatile.Read(in _min), Volatile.Read(in _max));
+    }
+
+    /// <summary>The percentile among the first <paramref name="n"/> samples (a writer may be adding more).</summary>
+    private readonly long Percentile(double q, long n, long min, long max)
+    {
+        long rank = Math.Max(1, (long)Math.Ceiling(q * n));
         long seen = 0;
-        for (int i = 0; i < _counts.Length; i++)
+        for (int i = 0; i < BucketCount; i++)
         {
             seen += _counts[i];
             if (seen >= rank)
             {
                 (long lo, long hi) = BoundsOf(i);
                 long mid = lo + ((hi - lo) / 2);
-                return Math.Clamp(mid, _min, _max);
+                return Math.Clamp(mid, min, Math.Max(min, max));
             }
         }
 
-        return _max;
+        return max;
     }
 
     /// <summary>Copies the non-empty buckets as (lower bound ns, upper bound ns, count), for plots.</summary>
-    public List<(long Lower, long Upper, int Count)> Buckets()
+    public readonly List<(long Lower, long Upper, int Count)> Buckets()
     {
         var list = new List<(long, long, int)>();
-        for (int i = 0; i < _counts.Length; i++)
+        for (int i = 0; i < BucketCount; i++)
         {
             if (_counts[i] != 0)
             {
@@ -143,6 +168,14 @@ internal sealed class LatencyHistogram
         }
 
         return list;
+    }
+
+    /// <summary>The bucket counts, stored inline.</summary>
+    [System.Runtime.CompilerServices.InlineArray(BucketCount)]
+    private struct Counts
+    {
+        /// <summary>The first element (the rest follow it).</summary>
+        private int _element;
     }
 
     private static int IndexOf(long v)
@@ -177,18 +210,15 @@ internal sealed class LatencyHistogram
     }
 }
 
-/// <summary>Collects a DriveTask's tick statistics; written by the loop, read by anyone, under a lock.</summary>
+/// <summary>
+/// Collects a DriveTask's tick statistics. Ticks and overruns are written by the one thread that
+/// runs the movement, without a lock (a lock per tick is a third of what a tick costs when
+/// 10,000 tasks share a thread); condition polls by the thread that polls, atomically. Anyone may
+/// read at any time: every value is read whole, and a snapshot taken while a tick is being recorded
+/// may be one tick behind in some of its parts.
+/// </summary>
 internal sealed class TickRecorder
 {
-    /// <summary>Guards every field.</summary>
-    private readonly Lock _lock = new();
-
-    /// <summary>Lateness of every tick but the first.</summary>
-    private readonly LatencyHistogram _lateness = new();
-
-    /// <summary>MoveNext durations.</summary>
-    private readonly LatencyHistogram _duration = new();
-
     /// <summary>The tick period in nanoseconds.</summary>
     private readonly long _periodNs;
 
@@ -208,79 +238,59 @@ internal sealed class TickRecorder
     private long _conditionPolls;
 
     /// <summary>The priority the loop thread obtained.</summary>
-    private GrantedPriority _priority;
+    private volatile GrantedPriority _priority;
+
+    /// <summary>Lateness of every tick but the first (a mutable struct: never copy it).</summary>
+    private LatencyHistogram _lateness;
+
+    /// <summary>MoveNext durations (a mutable struct: never copy it).</summary>
+    private LatencyHistogram _duration;
 
     public TickRecorder(long periodNs)
     {
         _periodNs = periodNs;
     }
 
+    /// <summary>Records one tick; the movement's thread only.</summary>
     public void RecordTick(long tickIndex, long lateness, long duration)
     {
-        lock (_lock)
+        if (tickIndex == 0)
         {
-            _ticks++;
-            if (tickIndex == 0)
-            {
-                _startLatency = lateness;
-            }
-            else
-            {
-                _lateness.Record(lateness);
-            }
-
-            _duration.Record(duration);
+            Volatile.Write(ref _startLatency, lateness);
         }
+        else
+        {
+            _lateness.Record(lateness);
+        }
+
+        _duration.Record(duration);
+        Volatile.Write(ref _ticks, _ticks + 1);
     }
 
+    /// <summary>Records an overrun; the movement's thread only.</summary>
     public void RecordOverrun(long missedSlots)
     {
-        lock (_lock)
-        {
-            _overruns++;
-            _missed += missedSlots;
-        }
+        Volatile.Write(ref _missed, _missed + missedSlots);
+        Volatile.Write(ref _overruns, _overruns + 1);
     }
 
-    public void RecordConditionPoll()
-    {
-        lock (_lock)
-        {
-            _conditionPolls++;
-        }
-    }
+    /// <summary>Records a round of condition polls; any thread.</summary>
+    public void RecordConditionPoll() => Interlocked.Increment(ref _conditionPolls);
 
-    public void SetPriority(GrantedPriority priority)
-    {
-        lock (_lock)
-        {
-            _priority = priority;
-        }
-    }
+    /// <summary>Records the priority the thread running the movement obtained.</summary>
+    public void SetPriority(GrantedPriority priority) => _priority = priority;
 
-    public DriveTaskStatistics Snapshot()
-    {
-        lock (_lock)
-        {
-            return new DriveTaskStatistics(
-                _ticks,
-                _overruns,
-                _missed,
-                _lateness.Summarize(),
-                _duration.Summarize(),
-                DriveClock.ToTimeSpan(_startLatency),
-                DriveClock.ToTimeSpan(_periodNs),
-                _priority,
-                _conditionPolls);
-        }
-    }
+    public DriveTaskStatistics Snapshot() => new(
+        Volatile.Read(ref _ticks),
+        Volatile.Read(ref _overruns),
+        Volatile.Read(ref _missed),
+        _lateness.Summarize(),
+        _duration.Summarize(),
+        DriveClock.ToTimeSpan(Volatile.Read(ref _startLatency)),
+        DriveClock.ToTimeSpan(_periodNs),
+        _priority,
+        Interlocked.Read(ref _conditionPolls));
 
     /// <summary>Copies the lateness histogram's buckets.</summary>
-    public List<(long Lower, long Upper, int Count)> LatenessBuckets()
-    {
-        lock (_lock)
-        {
-            return _lateness.Buckets();
-        }
-    }
+    public List<(long Lower, long Upper, int Count)> LatenessBuckets() => _lateness.Buckets();
 }

@@ -115,6 +115,77 @@ public sealed class SharedSchedulerTests
     }
 
     [Fact]
+    public void Tolerance_NearbyDeadlinesRunInOneWakeUp_AtMostToleranceLate_OnTheirOwnSlots()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock, tolerance: TimeSpan.FromMilliseconds(5));
+        var pa = new Probe(vt.Clock);
+        var pb = new Probe(vt.Clock);
+        var a = DriveTask.WaitDriveTaskBegin(pa.Movement(4), Shared(vt, s));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(2));
+        var b = DriveTask.WaitDriveTaskBegin(pb.Movement(4), Shared(vt, s));
+
+        Assert.Equal(0, a.Wait());
+        Assert.Equal(0, b.Wait());
+
+        // First ticks at start; then a's deadline (20k) opens a 5 ms window that takes b's (20k + 2) along.
+        Assert.Equal([0L, 25, 45, 65], pa.TickTimes.Select(t => t / 1_000_000));
+        Assert.Equal([2L, 25, 45, 65], pb.TickTimes.Select(t => t / 1_000_000));
+        Assert.Equal(TimeSpan.FromMilliseconds(5), s.Tolerance);
+        Assert.Equal(VirtualTime.Ms(5), a.Statistics.Lateness.MaxNs);
+        Assert.Equal(VirtualTime.Ms(3), b.Statistics.Lateness.MaxNs);
+        Assert.Equal(0, a.Statistics.Overruns + b.Statistics.Overruns);
+    }
+
+    [Fact]
+    public void Tolerance_DoesNotDelayAStop()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock, tolerance: TimeSpan.FromMilliseconds(15));
+        var probe = new Probe(vt.Clock);
+        var movement = new Counted(probe.Movement(1000));
+        var task = DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s));
+        vt.Clock.StartThread("stopper", () =>
+        {
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(21));
+            task.stopToken = true;
+        });
+
+        Assert.Throws<DriveStoppedException>(() => task.Wait());
+
+        Assert.Equal(VirtualTime.Ms(21), vt.Clock.Timestamp); // not at the tolerance's 35 ms
+        Assert.Equal([0L], probe.TickTimes); // tick 1 (due 20 ms, planned for 35 ms) never ran
+        Assert.Equal(1, movement.Disposed);
+    }
+
+    [Theory]
+    [InlineData(-1.0)]
+    [InlineData(100.001)]
+    public void Tolerance_OutOfRange_IsRefused(double ms)
+    {
+        using var vt = new VirtualTime();
+
+        var ex = Assert.Throws<ArgumentOutOfRangeException>(() => DriveTaskScheduler.Create(vt.Clock, tolerance: TimeSpan.FromMilliseconds(ms)));
+
+        Assert.Equal("tolerance", ex.ParamName);
+        Assert.Contains("between 0 and 100 ms", ex.Message, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void Tolerance_NotShorterThanTheInterval_RefusesTheTaskBeforeItStarts()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock, tolerance: TimeSpan.FromMilliseconds(10));
+        var movement = new Counted(new Probe(vt.Clock).Movement(5));
+
+        var ex = Assert.Throws<ArgumentException>(() => DriveTask.WaitDriveTaskBegin(movement, Shared(vt, s, intervalMs: 10)));
+
+        Assert.Contains("not longer than the tolerance (10 ms)", ex.Message, StringComparison.Ordinal);
+        Assert.Equal(0, movement.Enumerators);
+        Assert.Equal(0, s.TaskCount);
+    }
+
+    [Fact]
     public void ThousandTasksOnOneWorker_AllEndAtTheirExactTimeDeterministically()
     {
         static long[] Run()
