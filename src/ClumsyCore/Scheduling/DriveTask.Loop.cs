@@ -80,7 +80,12 @@ public sealed partial class DriveTask
         long end = _clock.Timestamp;
         Volatile.Write(ref _lastCycle, end);
         _stats.RecordTick(k, start - deadline, end - start);
-        DriveTaskTelemetry.Ticks.Add(1);
+        if (DriveTaskTelemetry.Ticks.Enabled)
+        {
+            // Guarded: with no listener, Add is not free, and it runs on every tick of every task.
+            DriveTaskTelemetry.Ticks.Add(1);
+        }
+
         if (k > 0 && DriveTaskTelemetry.Lateness.Enabled)
         {
             DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e3);

@@ -217,13 +217,23 @@ internal struct LatencyHistogram
 /// read at any time: every value is read whole, and a snapshot taken while a tick is being recorded
 /// may be one tick behind in some of its parts.
 /// </summary>
+[System.Runtime.InteropServices.StructLayout(System.Runtime.InteropServices.LayoutKind.Sequential)]
 internal sealed class TickRecorder
 {
-    /// <summary>The tick period in nanoseconds.</summary>
-    private readonly long _periodNs;
+    // Laid out in this order on purpose: what every tick writes (the tick count, then the lateness
+    // counters and their first buckets) comes first, in the object's first cache line.
 
     /// <summary>Ticks so far.</summary>
     private long _ticks;
+
+    /// <summary>Lateness of every tick but the first (a mutable struct: never copy it).</summary>
+    private LatencyHistogram _lateness;
+
+    /// <summary>MoveNext durations (a mutable struct: never copy it).</summary>
+    private LatencyHistogram _duration;
+
+    /// <summary>The tick period in nanoseconds.</summary>
+    private readonly long _periodNs;
 
     /// <summary>Overrunning ticks.</summary>
     private long _overruns;
@@ -239,12 +249,6 @@ internal sealed class TickRecorder
 
     /// <summary>The priority the loop thread obtained.</summary>
     private volatile GrantedPriority _priority;
-
-    /// <summary>Lateness of every tick but the first (a mutable struct: never copy it).</summary>
-    private LatencyHistogram _lateness;
-
-    /// <summary>MoveNext durations (a mutable struct: never copy it).</summary>
-    private LatencyHistogram _duration;
 
     public TickRecorder(long periodNs)
     {
