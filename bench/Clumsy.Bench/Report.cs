@@ -188,26 +188,30 @@ internal static class Report
             L("| stop reaction p99 ≤ 1 ms | stop not run | not measured |");
         }
 
-        // Scale targets: one row per design, each labelled. The target's verdict is the shared
-        // scheduler's with 1 worker (the design issue 5 allows when a thread per DriveTask cannot reach
-        // it); the other designs of the same run are shown on their own rows, for comparison.
+        // Scale targets: one row per design, each labelled. The verdict of the 1,000-task target is the
+        // fleet design's (shared scheduler, 1 worker, 250 µs tolerance), that of the 10,000 virtual
+        // tasks the plain 1-worker scheduler's (a tolerance only adds lateness in virtual time): the
+        // design issue 5 allows when a thread per DriveTask cannot reach it. The other designs of the
+        // same run are shown on their own rows, for comparison.
         string Design(ScaleDesign d, bool counts) => counts
             ? $" — **design: {d.Label}** (the target's verdict)"
             : $" — ↳ design: {d.Label}{(d.IsShared ? string.Empty : " (the default, a thread per DriveTask)")}, for comparison";
         string RowVerdict(bool? pass, bool counts) => counts ? Verdict(pass) : $"{Verdict(pass)} (comparison only)";
-        static int Rank(ScaleDesign d) => d.Workers == 1 ? 0 : d.IsShared ? 1 : 2;
+        static int Rank(ScaleDesign d) => d == ScaleDesign.Fleet ? 0 : d.Workers == 1 ? 1 : d.IsShared ? 2 : 3;
+        static bool RealCounts(ScaleDesign d) => d == ScaleDesign.Fleet;
+        static bool VirtualCounts(ScaleDesign d) => d.Workers == 1 && d.Tolerance == TimeSpan.Zero;
 
         var k1 = r.ScaleReal?.Where(x => x.Tasks == 1000).OrderBy(x => Rank(x.Design)).ToList();
         if (k1 is { Count: > 0 })
         {
-            if (!k1.Any(x => x.Design.Workers == 1))
+            if (!k1.Any(x => RealCounts(x.Design)))
             {
-                L("| 1,000 concurrent 20 ms tasks — design: shared scheduler, 1 worker (the target's verdict) | not run | not measured |");
+                L($"| 1,000 concurrent 20 ms tasks — design: {ScaleDesign.Fleet.Label} (the target's verdict) | not run | not measured |");
             }
 
             foreach (RealScaleResult x in k1)
             {
-                bool counts = x.Design.Workers == 1;
+                bool counts = RealCounts(x.Design);
                 if (x.Failure is not null)
                 {
                     L($"| 1,000 concurrent 20 ms tasks: p99 ≤ 1 ms{Design(x.Design, counts)} | failed: {x.Failure} | {RowVerdict(false, counts)} |");
@@ -220,7 +224,7 @@ internal static class Report
 
             foreach (RealScaleResult x in k1)
             {
-                bool counts = x.Design.Workers == 1;
+                bool counts = RealCounts(x.Design);
                 if (x.Failure is not null)
                 {
                     L($"| 1,000 concurrent 20 ms tasks: < 10 % of one core{Design(x.Design, counts)} | failed | {RowVerdict(false, counts)} |");
@@ -237,14 +241,14 @@ internal static class Report
 
         if (r.ScaleVirtual is { Count: > 0 } vs)
         {
-            if (!vs.Any(x => x.Design.Workers == 1))
+            if (!vs.Any(x => VirtualCounts(x.Design)))
             {
                 L("| 10,000 virtual-time tasks ≥ 100× faster than real time — design: shared scheduler, 1 worker (the target's verdict) | not run | not measured |");
             }
 
             foreach (VirtualScaleResult v in vs.OrderBy(x => Rank(x.Design)))
             {
-                bool counts = v.Design.Workers == 1;
+                bool counts = VirtualCounts(v.Design);
                 string what = v.Failure is not null ? $"failed: {v.Failure}" : Fmt.Inv($"{v.VirtualSeconds:F2} s virtual in {v.WallSeconds:F2} s wall = {Fmt.Ratio(v.Speedup)}{(v.TimedOut ? " (cut off at the time limit)" : string.Empty)}; with the {v.StartSeconds:F2} s start-up: {Fmt.Ratio(v.SpeedupWithStart)}; {v.ThreadsDuring} threads");
                 L($"| 10,000 virtual-time tasks ≥ 100× faster than real time{Design(v.Design, counts)} | {what} | {RowVerdict(v.Failure is null && v.Speedup >= 100, counts)} |");
             }
@@ -257,8 +261,9 @@ internal static class Report
         L();
         if (r.ScaleReal is not null || r.ScaleVirtual is not null)
         {
-            L("Which design the scale numbers came from: the verdicts of the two scale targets (1,000 concurrent tasks; 10,000 in virtual time) are those of the **shared-scheduler design, 1 worker**: one `DriveTaskScheduler.Create(clock, workers: 1)` passed as `DriveTaskOptions.Scheduler` to every task (opt-in; `WaitDriveTaskBegin` / `Wait` / `DoUntil` / `stopToken` block as before). " +
-              "The rows marked \"for comparison\" are measured in the same run: the 2-worker scheduler (1,000 real-time tasks only) and **dedicated threads**, the default design (a thread per DriveTask), whose figures are shown as measured, PASS or MISS. " +
+            L("Which design the scale numbers came from: the verdict of the 1,000-concurrent-tasks target is that of the **fleet design**: one `DriveTaskScheduler.Create(DriveClock.RealTime, workers: 1, tolerance: TimeSpan.FromMicroseconds(500))` passed as `DriveTaskOptions.Scheduler` to every task (opt-in; `WaitDriveTaskBegin` / `Wait` / `DoUntil` / `stopToken` block as before), whose worker runs every tick due within 500 µs of the earliest one in one wake-up, so each tick is up to 500 µs late on its own slot. " +
+              "The 10,000-virtual-tasks target's verdict is that of the same scheduler without a tolerance (`DriveTaskScheduler.Create(clock, workers: 1)`): tasks started at one virtual instant share their deadlines, and the worker runs each instant's ticks back to back. " +
+              "The rows marked \"for comparison\" are measured in the same run: the scheduler without a tolerance (1 and 2 workers) and **dedicated threads**, the default design (a thread per DriveTask), whose figures are shown as measured, PASS or MISS. " +
               "The stop-reaction target's verdict is the default design's; the shared-scheduler stop figures are in its row and in section 3.");
         }
         L();

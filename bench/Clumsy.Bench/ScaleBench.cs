@@ -6,18 +6,28 @@ namespace Clumsy.Bench;
 /// <summary>How the DriveTasks of a scale run are run: a thread per task (the default) or a shared scheduler.</summary>
 /// <param name="Label">The design's name in the console and the report.</param>
 /// <param name="Workers">Worker threads of the shared <see cref="DriveTaskScheduler"/>; 0 = dedicated threads.</param>
-internal sealed record ScaleDesign(string Label, int Workers)
+internal sealed record ScaleDesign(string Label, int Workers, TimeSpan Tolerance)
 {
+    /// <summary>The tolerance of the fleet design (the 1,000-task target's verdict).</summary>
+    public static readonly TimeSpan FleetTolerance = TimeSpan.FromMicroseconds(500);
+
     /// <summary>The default design: each DriveTask has its own thread (and one for its conditions).</summary>
-    public static ScaleDesign Dedicated { get; } = new("dedicated threads", 0);
+    public static ScaleDesign Dedicated { get; } = new("dedicated threads", 0, TimeSpan.Zero);
+
+    /// <summary>The design the real-time scale target is judged on: one worker, <see cref="FleetTolerance"/>.</summary>
+    public static ScaleDesign Fleet { get; } = Shared(1, FleetTolerance);
 
     public bool IsShared => Workers > 0;
 
     /// <summary>One <see cref="DriveTaskScheduler"/> with <paramref name="workers"/> workers for all the tasks.</summary>
-    public static ScaleDesign Shared(int workers) => new($"shared scheduler, {workers} worker{(workers == 1 ? string.Empty : "s")}", workers);
+    public static ScaleDesign Shared(int workers, TimeSpan tolerance = default) => new(
+        $"shared scheduler, {workers} worker{(workers == 1 ? string.Empty : "s")}{(tolerance > TimeSpan.Zero ? Fmt.Inv($", tolerance {tolerance.TotalMicroseconds:0} µs") : string.Empty)}",
+        workers,
+        tolerance);
 
     /// <summary>The scheduler for this design on <paramref name="clock"/>, or null for dedicated threads.</summary>
-    public DriveTaskScheduler? CreateScheduler(DriveClock clock, string name) => IsShared ? DriveTaskScheduler.Create(clock, Workers, name) : null;
+    public DriveTaskScheduler? CreateScheduler(DriveClock clock, string name) =>
+        IsShared ? DriveTaskScheduler.Create(clock, Workers, name, tolerance: Tolerance) : null;
 }
 
 /// <summary>N real-time DriveTasks at 20 ms at once.</summary>
@@ -74,8 +84,8 @@ internal static class ScaleBench
         foreach (int n in new[] { 10, 100, 1000 })
         {
             ScaleDesign[] designs = n == 1000
-                ? [ScaleDesign.Dedicated, ScaleDesign.Shared(1), ScaleDesign.Shared(2)]
-                : [ScaleDesign.Dedicated, ScaleDesign.Shared(1)];
+                ? [ScaleDesign.Dedicated, ScaleDesign.Shared(1), ScaleDesign.Shared(2), ScaleDesign.Fleet]
+                : [ScaleDesign.Dedicated, ScaleDesign.Shared(1), ScaleDesign.Fleet];
             foreach (ScaleDesign design in designs)
             {
                 real.Add(RunReal(n, o.ScaleDuration, design));

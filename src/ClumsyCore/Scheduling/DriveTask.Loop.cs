@@ -47,7 +47,8 @@ public sealed partial class DriveTask
                 return;
             }
 
-            if (!TickOnce(ref k))
+            long start = _clock.Timestamp;
+            if (!TickOnce(ref k, ref start))
             {
                 return;
             }
@@ -59,12 +60,18 @@ public sealed partial class DriveTask
     /// and the next tick's index (the next slot in phase after an overrun). Returns false when the
     /// movement ended or threw (the stop is already decided).
     /// </summary>
-    private bool TickOnce(ref long k)
+    /// <param name="k">The tick's index; set to the next tick's.</param>
+    /// <param name="now">
+    /// On entry, the clock read just before the call (the tick's start); on return, the clock read
+    /// when <c>MoveNext()</c> returned. A shared worker running many ticks back to back passes one
+    /// tick's end as the next one's start, so that each tick costs one clock read, not two.
+    /// </param>
+    private bool TickOnce(ref long k, ref long now)
     {
         long period = _periodNs;
         long t0 = _t0;
         long deadline = t0 + (k * period);
-        long start = _clock.Timestamp;
+        long start = now;
         bool more;
         try
         {
@@ -72,12 +79,15 @@ public sealed partial class DriveTask
         }
         catch (Exception ex)
         {
-            _stats.RecordTick(k, start - deadline, _clock.Timestamp - start);
+            now = _clock.Timestamp;
+            _stats.RecordTick(k, start - deadline, now - start);
             TryStop(StopReason.Faulted, -1, ex, $"the movement threw on tick {k}");
+            now = _clock.Timestamp;
             return false;
         }
 
         long end = _clock.Timestamp;
+        now = end;
         Volatile.Write(ref _lastCycle, end);
         _stats.RecordTick(k, start - deadline, end - start);
         if (DriveTaskTelemetry.Ticks.Enabled)
@@ -99,6 +109,7 @@ public sealed partial class DriveTask
             }
 
             TryStop(StopReason.Completed, 0, null, "the movement ended");
+            now = _clock.Timestamp;
             return false;
         }
 
@@ -109,6 +120,7 @@ public sealed partial class DriveTask
             // Overran: resume at the first slot at or after now, in phase; no catch-up burst.
             long slot = ((end - t0) + period - 1) / period;
             OnOverrun(k, end - nextDeadline, slot - next, end);
+            now = _clock.Timestamp;
             next = slot;
         }
 

@@ -78,7 +78,7 @@ public sealed partial class DriveTask
         /// <summary>Whether the worker's priority has been recorded.</summary>
         private bool _started;
 
-        public override long Run()
+        public override long Run(ref long now)
         {
             DriveTask t = Task;
             t_current = t;
@@ -90,7 +90,7 @@ public sealed partial class DriveTask
                     t._stats.SetPriority(t._worker!.Granted);
                 }
 
-                if (t._state == (int)DriveTaskState.Running && t.TickOnce(ref t._sharedTick) && t._state == (int)DriveTaskState.Running)
+                if (t._state == (int)DriveTaskState.Running && t.TickOnce(ref t._sharedTick, ref now) && t._state == (int)DriveTaskState.Running)
                 {
                     return t._t0 + (t._sharedTick * t._periodNs);
                 }
@@ -104,7 +104,9 @@ public sealed partial class DriveTask
                 t_current = null;
             }
 
-            return Finish();
+            long result = Finish();
+            now = t._clock.Timestamp;
+            return result;
         }
 
         public override long Replan()
@@ -134,13 +136,21 @@ public sealed partial class DriveTask
     /// <summary>The conditions' polls on a shared worker, on the movement's slots.</summary>
     private sealed class ConditionWork(DriveTask task) : DriveTaskScheduler.Work(task, 1)
     {
+        public override long Run(ref long now)
+        {
+            long result = Poll();
+            now = Task._clock.Timestamp;
+            return result;
+        }
+
         /// <summary>The last slot polled.</summary>
         private long _lastSlot = -1;
 
         /// <summary>The slot the pending deadline belongs to.</summary>
         private long _plannedSlot = -1;
 
-        public override long Run()
+        /// <summary>Polls the live conditions once; returns the next deadline, or finished/idle.</summary>
+        private long Poll()
         {
             DriveTask t = Task;
             int n = t.SnapshotLiveConditions();

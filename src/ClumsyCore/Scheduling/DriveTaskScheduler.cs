@@ -153,7 +153,8 @@ public sealed class DriveTaskScheduler : IDisposable
         public bool IsFinished { get; set; }
 
         /// <summary>Runs at or after its deadline; returns the next deadline, <see cref="Finished"/> or <see cref="Idle"/>.</summary>
-        public abstract long Run();
+        /// <param name="now">The clock, read just before; set to a reading taken after the work ran.</param>
+        public abstract long Run(ref long now);
 
         /// <summary>Called when woken out of turn (a stop, a new condition); returns the next deadline, <see cref="Finished"/> or <see cref="Idle"/>.</summary>
         public abstract long Replan();
@@ -426,13 +427,16 @@ public sealed class DriveTaskScheduler : IDisposable
                     Work w = e.Work;
                     if (!w.IsFinished && w.Version == e.Version)
                     {
-                        Reschedule(w, w.Run());
+                        Reschedule(w, w.Run(ref now));
                     }
                 }
 
                 bucket.Clear();
                 _spareBuckets.Push(bucket);
-                now = clock.Timestamp;
+                if (count == 0)
+                {
+                    now = clock.Timestamp;
+                }
             }
         }
 
