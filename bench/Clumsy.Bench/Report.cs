@@ -189,7 +189,7 @@ internal static class Report
         }
 
         // Scale targets: one row per design, each labelled. The verdict of the 1,000-task target is the
-        // fleet design's (shared scheduler, 1 worker, 250 µs tolerance), that of the 10,000 virtual
+        // fleet design's (shared scheduler, 1 worker, 500 µs tolerance), that of the 10,000 virtual
         // tasks the plain 1-worker scheduler's (a tolerance only adds lateness in virtual time): the
         // design issue 5 allows when a thread per DriveTask cannot reach it. The other designs of the
         // same run are shown on their own rows, for comparison.
@@ -261,7 +261,7 @@ internal static class Report
         L();
         if (r.ScaleReal is not null || r.ScaleVirtual is not null)
         {
-            L("Which design the scale numbers came from: the verdict of the 1,000-concurrent-tasks target is that of the **fleet design**: one `DriveTaskScheduler.Create(DriveClock.RealTime, workers: 1, tolerance: TimeSpan.FromMicroseconds(500))` passed as `DriveTaskOptions.Scheduler` to every task (opt-in; `WaitDriveTaskBegin` / `Wait` / `DoUntil` / `stopToken` block as before), whose worker runs every tick due within 500 µs of the earliest one in one wake-up, so each tick is up to 500 µs late on its own slot. " +
+            L(Fmt.Inv($"Which design the scale numbers came from: the verdict of the 1,000-concurrent-tasks target is that of the **fleet design**: one `DriveTaskScheduler.Create(DriveClock.RealTime, workers: 1, tolerance: TimeSpan.FromMicroseconds({ScaleDesign.FleetTolerance.TotalMicroseconds:0}))` passed as `DriveTaskOptions.Scheduler` to every task (opt-in; `WaitDriveTaskBegin` / `Wait` / `DoUntil` / `stopToken` block as before), whose worker runs every tick due within {ScaleDesign.FleetTolerance.TotalMicroseconds:0} µs of the earliest one in one wake-up, so each tick is up to {ScaleDesign.FleetTolerance.TotalMicroseconds:0} µs late on its own slot. ") +
               "The 10,000-virtual-tasks target's verdict is that of the same scheduler without a tolerance (`DriveTaskScheduler.Create(clock, workers: 1)`): tasks started at one virtual instant share their deadlines, and the worker runs each instant's ticks back to back. " +
               "The rows marked \"for comparison\" are measured in the same run: the scheduler without a tolerance (1 and 2 workers) and **dedicated threads**, the default design (a thread per DriveTask), whose figures are shown as measured, PASS or MISS. " +
               "The stop-reaction target's verdict is the default design's; the shared-scheduler stop figures are in its row and in section 3.");
