@@ -225,7 +225,7 @@ internal abstract class Contender
         }
     }
 
-    /// <summary>The engine: default settings, or its precision option (200 µs spin + SCHED_FIFO).</summary>
+    /// <summary>The engine: default settings (which spin 1 % of P, at most 200 µs), or its precision option (200 µs spin + SCHED_FIFO).</summary>
     private sealed class DriveTaskContender(bool precision) : Contender
     {
         /// <summary>The precision option's clock: sleep to 200 µs before each deadline, then spin.</summary>
@@ -237,7 +237,7 @@ internal abstract class Contender
 
         public override string Description => precision
             ? "`DriveClock.CreateRealTime(200 µs spin)` + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)"
-            : "`DriveClock.RealTime` (absolute futex deadline, no spin), default priority (`Raised`: nice −10)";
+            : "`DriveClock.RealTime`, default options: absolute futex deadline, waking 1 % of P (at most 200 µs) early and spinning the rest (`DriveTaskOptions.Spin` default); default priority (`Raised`: nice −10)";
 
         public override bool IsDriveTask => true;
 

@@ -83,6 +83,12 @@ public abstract class DriveClock
         return WaitUntilCore(deadline, signal);
     }
 
+    /// <summary>
+    /// Waits like <see cref="WaitUntil"/>, finishing the wait with a spin of <paramref name="spinNs"/>
+    /// before the deadline where the clock can (the real-time clock); others ignore the spin.
+    /// </summary>
+    internal virtual bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs) => WaitUntil(deadline, signal);
+
     /// <summary>Blocks until <paramref name="signal"/> is set.</summary>
     /// <param name="signal">A signal created by this clock.</param>
     public void Wait(ClockSignal signal)

@@ -42,7 +42,7 @@ public sealed partial class DriveTask
         while (true)
         {
             long deadline = _t0 + (k * _periodNs);
-            if (_clock.WaitUntil(deadline, _interrupt) || _state != (int)DriveTaskState.Running)
+            if (_clock.WaitUntilSpinning(deadline, _interrupt, _spinNs) || _state != (int)DriveTaskState.Running)
             {
                 return;
             }

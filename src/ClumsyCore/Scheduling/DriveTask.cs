@@ -78,6 +78,12 @@ public sealed partial class DriveTask
     /// <summary>Set when the task has ended.</summary>
     private readonly ClockSignal _completed;
 
+    /// <summary>How long before each deadline the dedicated loop spins instead of sleeping, in nanoseconds.</summary>
+    private readonly long _spinNs;
+
+    /// <summary>The longest default spin before a deadline.</summary>
+    private static readonly TimeSpan s_maxDefaultSpin = TimeSpan.FromMicroseconds(200);
+
     /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
     private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
 
@@ -179,6 +185,12 @@ public sealed partial class DriveTask
         }
 
         _periodNs = DriveClock.ToNanoseconds(interval);
+        if (options.Spin is { } spin && (spin < TimeSpan.Zero || spin > interval / 2))
+        {
+            throw new ArgumentOutOfRangeException(nameof(options), spin, $"DriveTask '{Name}': the spin must be between 0 and half the interval ({(interval / 2).TotalMilliseconds} ms).");
+        }
+
+        _spinNs = _clock.IsVirtual ? 0 : DriveClock.ToNanoseconds(options.Spin ?? (_clock.Spin > TimeSpan.Zero ? _clock.Spin : DefaultSpin(interval)));
         _logger = options.Logger ?? s_logger;
         _priorityAsked = options.Priority;
         _interrupt = _clock.CreateSignal();
@@ -221,6 +233,12 @@ public sealed partial class DriveTask
 
     /// <summary>The tick period this task runs with (fixed when it starts).</summary>
     public TimeSpan Interval => DriveClock.ToTimeSpan(_periodNs);
+
+    /// <summary>
+    /// How long before each deadline the task's loop stops sleeping and spins (zero on a virtual
+    /// clock and on a shared scheduler); see <see cref="DriveTaskOptions.Spin"/>.
+    /// </summary>
+    public TimeSpan Spin => _scheduler is null ? DriveClock.ToTimeSpan(_spinNs) : TimeSpan.Zero;
 
     /// <summary>Where the task is in its life.</summary>
     public DriveTaskState State => (DriveTaskState)_state;
@@ -437,6 +455,13 @@ public sealed partial class DriveTask
 
     /// <summary>Stops the task for <paramref name="reason"/>; used by the pilot (DriveStop, watchdog).</summary>
     internal bool StopCore(StopReason reason, string detail) => TryStop(reason, -1, null, detail);
+
+    /// <summary>The spin a task uses when its options and its clock set none: 1 % of the interval, at most 200 µs.</summary>
+    private static TimeSpan DefaultSpin(TimeSpan interval)
+    {
+        TimeSpan onePercent = interval / 100;
+        return onePercent < s_maxDefaultSpin ? onePercent : s_maxDefaultSpin;
+    }
 
     /// <summary>Formats the task for diagnostics.</summary>
     /// <returns>Name and state.</returns>

@@ -28,6 +28,18 @@ public sealed class DriveTaskOptions
     public DriveThreadPriority Priority { get; init; } = DriveThreadPriority.Raised;
 
     /// <summary>
+    /// How long before each deadline the loop stops sleeping and spins, on a real-time clock, so that
+    /// a late wake-up from the operating system does not make the tick late. Default (null): the
+    /// clock's own <see cref="DriveClock.Spin"/> if it has one, else 1 % of the interval, at most
+    /// 200 µs — at most 1 % of a core per task, for ticks that start within a few microseconds
+    /// of their deadline unless the wake-up is later than that. <see cref="TimeSpan.Zero"/> never
+    /// spins (the lowest CPU; ticks then start as late as the operating system wakes the thread,
+    /// typically 50–300 µs on a virtual machine). Ignored on a virtual clock and on a shared
+    /// scheduler (whose workers never spin). Range: 0 to half the interval.
+    /// </summary>
+    public TimeSpan? Spin { get; init; }
+
+    /// <summary>
     /// A shared scheduler to run on instead of dedicated threads (for fleets and large simulations);
     /// its clock must be the task's. Default: null, a thread per task and one for its conditions.
     /// </summary>

@@ -53,7 +53,21 @@ internal sealed unsafe class RealTimeClock : DriveClock
     internal override ClockParticipant? AddParticipant(string name) => null;
 
     /// <inheritdoc/>
-    private protected override bool WaitUntilCore(long deadline, ClockSignal? signal)
+    private protected override bool WaitUntilCore(long deadline, ClockSignal? signal) => WaitSpinning(deadline, signal, _spinNs);
+
+    /// <inheritdoc/>
+    internal override bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs)
+    {
+        if (signal is not null && !ReferenceEquals(signal.Clock, this))
+        {
+            throw new ArgumentException("The signal was created by another clock.", nameof(signal));
+        }
+
+        return WaitSpinning(deadline, signal, spinNs);
+    }
+
+    /// <summary>Sleeps until <paramref name="spinNs"/> before the deadline, then spins; the signal ends it early.</summary>
+    private bool WaitSpinning(long deadline, ClockSignal? signal, long spinNs)
     {
         var s = (RealTimeSignal?)signal;
         while (true)
@@ -69,7 +83,7 @@ internal sealed unsafe class RealTimeClock : DriveClock
                 return false;
             }
 
-            long sleepUntil = deadline == long.MaxValue ? long.MaxValue : deadline - _spinNs;
+            long sleepUntil = deadline == long.MaxValue ? long.MaxValue : deadline - spinNs;
             if (now < sleepUntil)
             {
                 SleepUntil(sleepUntil, s);

@@ -22,6 +22,78 @@ public sealed class RealTimeClockTests
         Assert.Same(DriveClock.RealTime, DriveClock.RealTime);
     }
 
+    [Theory]
+    [InlineData(20.0, null, 200.0)] // 1 % of 20 ms
+    [InlineData(5.0, null, 50.0)] // 1 % of 5 ms
+    [InlineData(1000.0, null, 200.0)] // capped at 200 µs
+    [InlineData(20.0, 0.0, 0.0)] // explicit: never spin
+    [InlineData(20.0, 3000.0, 3000.0)] // explicit
+    public void Spin_DefaultIsOnePercentOfTheIntervalAtMost200us_OrWhatTheOptionsSay(double intervalMs, double? spinUs, double expectedUs)
+    {
+        var options = new DriveTaskOptions
+        {
+            Clock = DriveClock.RealTime,
+            Interval = TimeSpan.FromMilliseconds(intervalMs),
+            Spin = spinUs is double us ? TimeSpan.FromMicroseconds(us) : null,
+        };
+
+        var task = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), options);
+        Assert.Equal(0, task.Wait());
+
+        Assert.Equal(TimeSpan.FromMicroseconds(expectedUs), task.Spin);
+    }
+
+    [Fact]
+    public void Spin_OfAClockWithItsOwnSpin_IsThatSpin_AndVirtualOrSharedTasksNeverSpin()
+    {
+        DriveClock spinning = DriveClock.CreateRealTime(TimeSpan.FromMicroseconds(300));
+        var onSpinning = DriveTask.WaitDriveTaskBegin(new Probe(spinning).Movement(1), Options(20, spinning));
+        using var vt = new VirtualTime();
+        var onVirtual = DriveTask.WaitDriveTaskBegin(new Probe(vt.Clock).Movement(1), new DriveTaskOptions { Clock = vt.Clock, Interval = TimeSpan.FromMilliseconds(20) });
+        using var scheduler = DriveTaskScheduler.Create(DriveClock.RealTime);
+        var onShared = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20), Scheduler = scheduler });
+
+        Assert.Equal(0, onSpinning.Wait());
+        Assert.Equal(0, onVirtual.Wait());
+        Assert.Equal(0, onShared.Wait());
+
+        Assert.Equal(TimeSpan.FromMicroseconds(300), onSpinning.Spin);
+        Assert.Equal(TimeSpan.Zero, onVirtual.Spin);
+        Assert.Equal(TimeSpan.Zero, onShared.Spin);
+    }
+
+    [Theory]
+    [InlineData(-1.0)]
+    [InlineData(10_001.0)] // more than half of 20 ms
+    public void Spin_OutOfRange_IsRefusedBeforeAnythingStarts(double spinUs)
+    {
+        var movement = new Counted(new Probe(DriveClock.RealTime).Movement(5));
+        var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20), Spin = TimeSpan.FromMicroseconds(spinUs) };
+
+        var ex = Assert.Throws<ArgumentOutOfRangeException>(() => DriveTask.WaitDriveTaskBegin(movement, options));
+
+        Assert.Contains("the spin must be between 0 and half the interval (10 ms)", ex.Message, StringComparison.Ordinal);
+        Assert.Equal(0, movement.Enumerators);
+    }
+
+    [Fact]
+    public void WaitUntilSpinning_ReturnsAtOrAfterTheDeadline_OrAtOnceForASetSignal()
+    {
+        DriveClock clock = DriveClock.RealTime;
+        long deadline = clock.Timestamp + VirtualTime.Ms(3);
+
+        Assert.False(clock.WaitUntilSpinning(deadline, null, VirtualTime.Ms(2)));
+        Assert.True(clock.Timestamp >= deadline);
+
+        ClockSignal set = clock.CreateSignal();
+        set.Set();
+        long before = clock.Timestamp;
+        Assert.True(clock.WaitUntilSpinning(before + VirtualTime.Ms(10_000), set, VirtualTime.Ms(2)));
+        Assert.True(clock.Timestamp - before < VirtualTime.Ms(5_000));
+
+        Assert.Throws<ArgumentException>(() => clock.WaitUntilSpinning(deadline, DriveClock.CreateVirtual().CreateSignal(), 0));
+    }
+
     [Fact]
     public void WaitDriveTask_TenTicksAt2ms_ReturnsZero()
     {
