@@ -81,7 +81,7 @@ public sealed partial class DriveTask
         public override long Run(ref long now)
         {
             DriveTask t = Task;
-            t_current = t;
+            t._worker!.Running = t;
             try
             {
                 if (!_started)
@@ -101,7 +101,7 @@ public sealed partial class DriveTask
             }
             finally
             {
-                t_current = null;
+                t._worker!.Running = null;
             }
 
             long result = Finish();
@@ -118,14 +118,14 @@ public sealed partial class DriveTask
         private long Finish()
         {
             DriveTask t = Task;
-            t_current = t;
+            t._worker!.Running = t;
             try
             {
                 t.DisposeMovement();
             }
             finally
             {
-                t_current = null;
+                t._worker!.Running = null;
                 t.WorkerDone();
             }
 
@@ -160,7 +160,7 @@ public sealed partial class DriveTask
             }
 
             _lastSlot = _plannedSlot;
-            t_current = t;
+            t._worker!.Running = t;
             bool goOn;
             try
             {
@@ -173,7 +173,7 @@ public sealed partial class DriveTask
             }
             finally
             {
-                t_current = null;
+                t._worker!.Running = null;
             }
 
             return goOn ? Replan() : Finish();
@@ -198,14 +198,14 @@ public sealed partial class DriveTask
         private long Finish()
         {
             DriveTask t = Task;
-            t_current = t;
+            t._worker!.Running = t;
             try
             {
                 t.DisposeConditions();
             }
             finally
             {
-                t_current = null;
+                t._worker!.Running = null;
                 t.WorkerDone();
             }
 

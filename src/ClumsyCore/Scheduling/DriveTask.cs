@@ -196,7 +196,7 @@ public sealed partial class DriveTask
         _interrupt = _clock.CreateSignal();
         _conditionWake = _clock.CreateSignal();
         _completed = _clock.CreateSignal();
-        _stats = new TickRecorder(_periodNs);
+        _stats = new TickRecorder(_periodNs, preallocate: !_clock.IsVirtual);
     }
 
     /// <summary>Where DriveTasks log when <see cref="DriveTaskOptions.Logger"/> is not given. Default: nothing.</summary>
@@ -213,7 +213,7 @@ public sealed partial class DriveTask
     }
 
     /// <summary>The DriveTask whose movement or conditions run on the calling thread, or null.</summary>
-    public static DriveTask? Current => t_current;
+    public static DriveTask? Current => t_current ?? DriveTaskScheduler.Worker.RunningOnThisThread;
 
     /// <summary>Told about every DriveTask started on this thread (the queue uses it to stop the running task).</summary>
     [ThreadStatic]
@@ -536,7 +536,7 @@ public sealed partial class DriveTask
 
     private void ThrowIfOwnThread(string what)
     {
-        if (ReferenceEquals(t_current, this))
+        if (ReferenceEquals(Current, this))
         {
             throw new InvalidOperationException(
                 $"DriveTask '{Name}': {what}() was called from the task's own movement or condition, which would wait for itself forever.");

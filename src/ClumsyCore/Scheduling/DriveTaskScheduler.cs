@@ -231,6 +231,16 @@ public sealed class DriveTaskScheduler : IDisposable
             _thread = owner.Clock.StartThread(name, Main);
         }
 
+        /// <summary>The worker whose thread this is, or null.</summary>
+        [ThreadStatic]
+        private static Worker? t_worker;
+
+        /// <summary>The task whose movement or conditions the worker is running now (worker thread only): a field, not a thread-static, since it changes on every tick.</summary>
+        internal DriveTask? Running;
+
+        /// <summary>The task running on the calling thread, if it is a worker.</summary>
+        public static DriveTask? RunningOnThisThread => t_worker?.Running;
+
         /// <summary>What the worker thread obtained from the operating system.</summary>
         public GrantedPriority Granted { get; private set; }
 
@@ -324,6 +334,7 @@ public sealed class DriveTaskScheduler : IDisposable
 
         private void Main()
         {
+            t_worker = this;
             try
             {
                 Granted = _owner.Clock.IsVirtual ? GrantedPriority.Virtual : ThreadTuning.Apply(_asked);
@@ -331,6 +342,7 @@ public sealed class DriveTaskScheduler : IDisposable
             }
             finally
             {
+                t_worker = null;
                 _exited.Set();
             }
         }
@@ -475,17 +487,17 @@ public sealed class DriveTaskScheduler : IDisposable
                 _lastBucket = b;
             }
 
-            b.Add(new Entry(w, w.Version));
+            b.Add(new Entry(w, w.Version, w.SortKey));
         }
 
         /// <summary>An agenda entry: the work and the version it was scheduled at (older ones are stale).</summary>
-        private readonly record struct Entry(Work Work, long Version);
+        private readonly record struct Entry(Work Work, long Version, long SortKey);
 
         /// <summary>The work due at one deadline.</summary>
         private sealed class Bucket
         {
             /// <summary>Orders entries by (task id, order): movement before conditions, lower ids first.</summary>
-            private static readonly Comparer<Entry> s_byTask = Comparer<Entry>.Create(static (a, b) => a.Work.SortKey.CompareTo(b.Work.SortKey));
+            private static readonly Comparer<Entry> s_byTask = Comparer<Entry>.Create(static (a, b) => a.SortKey.CompareTo(b.SortKey));
 
             /// <summary>Whether <see cref="Items"/> is out of (task, order) order.</summary>
             private bool _unsorted;
@@ -508,7 +520,7 @@ public sealed class DriveTaskScheduler : IDisposable
                     Items = bigger;
                 }
 
-                if (Count > 0 && !_unsorted && Items[Count - 1].Work.SortKey > e.Work.SortKey)
+                if (Count > 0 && !_unsorted && Items[Count - 1].SortKey > e.SortKey)
                 {
                     _unsorted = true;
                 }

@@ -50,9 +50,12 @@ public readonly record struct DriveTaskStatistics(
 /// allocation after construction. One writer; readers on other threads may read while it writes.
 /// </summary>
 /// <remarks>
-/// A struct with its buckets inline, kept as a field of its owner (never copied): its counters and
-/// its first buckets share a cache line with each other, so a tick touches one or two lines of it
-/// instead of three (which is most of what 10,000 tasks on one thread cost per tick).
+/// A struct kept as a field of its owner (never copied): its counters and the 32 exact buckets
+/// below 32 ns are inline, next to each other; the other buckets (4.6 KB) are an array allocated
+/// by <see cref="Preallocate"/> or at the first sample of 32 ns or more. On a virtual clock, where
+/// a tick's lateness and duration are 0, a task's statistics then stay a few hundred bytes, and a
+/// tick touches one or two cache lines of them: most of what 10,000 tasks on one thread cost per tick
+/// is memory traffic.
 /// <para>Written by one thread without a lock; every counter is read and written whole (volatile
 /// 64-bit accesses), so a reader on another thread never sees a torn value, only a summary that
 /// may be one sample behind in some of its parts while a sample is being added.</para>
@@ -83,8 +86,14 @@ internal struct LatencyHistogram
     /// <summary>Largest sample.</summary>
     private long _max;
 
-    /// <summary>Counts per bucket, inline (after the counters, so bucket 0 is next to them).</summary>
-    private Counts _counts;
+    /// <summary>The exact buckets 0 – 31 ns, inline (after the counters, so bucket 0 is next to them).</summary>
+    private Small _small;
+
+    /// <summary>The buckets from 32 ns up, or null until needed.</summary>
+    private int[]? _large;
+
+    /// <summary>Allocates the buckets from 32 ns up now, so that recording never allocates.</summary>
+    public void Preallocate() => _large ??= new int[BucketCount - Sub];
 
     /// <summary>Number of samples.</summary>
     public readonly long Count => Volatile.Read(in _count);
@@ -92,12 +101,22 @@ internal struct LatencyHistogram
     /// <summary>Adds one sample (negative values count as 0).</summary>
     public void Record(long value)
     {
-        if (value < 0)
+        if (value <= 0)
         {
-            value = 0;
+            RecordZero();
+            return;
         }
 
-        _counts[IndexOf(value)]++;
+        if (value < Sub)
+        {
+            _small[(int)value]++;
+        }
+        else
+        {
+            int[] large = _large ?? AllocateLarge();
+            large[IndexOf(value) - Sub]++;
+        }
+
         long n = _count;
         if (n == 0 || value < _min)
         {
@@ -110,6 +129,19 @@ internal struct LatencyHistogram
         }
 
         Volatile.Write(ref _sum, _sum + value);
+        Volatile.Write(ref _count, n + 1);
+    }
+
+    /// <summary>Adds a sample of 0 (negative ones count as 0): the common case on a virtual clock, kept short.</summary>
+    private void RecordZero()
+    {
+        _small[0]++;
+        long n = _count;
+        if (n == 0 || _min > 0)
+        {
+            Volatile.Write(ref _min, 0);
+        }
+
         Volatile.Write(ref _count, n + 1);
     }
 
@@ -140,9 +172,10 @@ internal struct LatencyHistogram
     {
         long rank = Math.Max(1, (long)Math.Ceiling(q * n));
         long seen = 0;
+        int[]? large = Volatile.Read(in _large);
         for (int i = 0; i < BucketCount; i++)
         {
-            seen += _counts[i];
+            seen += CountAt(i, large);
             if (seen >= rank)
             {
                 (long lo, long hi) = BoundsOf(i);
@@ -158,21 +191,34 @@ internal struct LatencyHistogram
     public readonly List<(long Lower, long Upper, int Count)> Buckets()
     {
         var list = new List<(long, long, int)>();
+        int[]? large = Volatile.Read(in _large);
         for (int i = 0; i < BucketCount; i++)
         {
-            if (_counts[i] != 0)
+            int c = CountAt(i, large);
+            if (c != 0)
             {
                 (long lo, long hi) = BoundsOf(i);
-                list.Add((lo, hi, _counts[i]));
+                list.Add((lo, hi, c));
             }
         }
 
         return list;
     }
 
-    /// <summary>The bucket counts, stored inline.</summary>
-    [System.Runtime.CompilerServices.InlineArray(BucketCount)]
-    private struct Counts
+    /// <summary>The count of bucket <paramref name="i"/>.</summary>
+    private readonly int CountAt(int i, int[]? large) => i < Sub ? _small[i] : large is null ? 0 : large[i - Sub];
+
+    /// <summary>Allocates the large buckets (once, on the writer's thread) and publishes them.</summary>
+    private int[] AllocateLarge()
+    {
+        int[] large = new int[BucketCount - Sub];
+        Volatile.Write(ref _large, large);
+        return large;
+    }
+
+    /// <summary>The exact buckets below 32 ns, stored inline.</summary>
+    [System.Runtime.CompilerServices.InlineArray(Sub)]
+    private struct Small
     {
         /// <summary>The first element (the rest follow it).</summary>
         private int _element;
@@ -250,9 +296,16 @@ internal sealed class TickRecorder
     /// <summary>The priority the loop thread obtained.</summary>
     private volatile GrantedPriority _priority;
 
-    public TickRecorder(long periodNs)
+    /// <param name="periodNs">The tick period.</param>
+    /// <param name="preallocate">Allocate every bucket now (a real-time clock, whose samples are rarely below 32 ns), so ticks never allocate.</param>
+    public TickRecorder(long periodNs, bool preallocate)
     {
         _periodNs = periodNs;
+        if (preallocate)
+        {
+            _lateness.Preallocate();
+            _duration.Preallocate();
+        }
     }
 
     /// <summary>Records one tick; the movement's thread only.</summary>

@@ -186,6 +186,44 @@ public sealed class SharedSchedulerTests
     }
 
     [Fact]
+    public void Current_OnTheWorker_IsTheTaskWhoseMovementOrConditionRuns_AndNullBetween()
+    {
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var seen = new List<(string Who, DriveTask? Current)>();
+        DriveTask? a = null, b = null;
+        IEnumerable<bool> Movement(string who)
+        {
+            for (int i = 0; i < 3; i++)
+            {
+                seen.Add((who, DriveTask.Current));
+                yield return true;
+            }
+        }
+
+        IEnumerable<bool> Condition()
+        {
+            while (true)
+            {
+                seen.Add(("b-condition", DriveTask.Current));
+                yield return false;
+            }
+        }
+
+        a = DriveTask.WaitDriveTaskBegin(Movement("a"), Shared(vt, s));
+        b = DriveTask.WaitDriveTaskBegin(Movement("b"), Shared(vt, s));
+        b.DoUntil(Condition());
+        Assert.Null(DriveTask.Current);
+        a.Wait();
+        b.Wait();
+
+        Assert.NotEmpty(seen);
+        Assert.All(seen, x => Assert.Same(x.Who == "a" ? a : b, x.Current));
+        Assert.Contains(seen, x => x.Who == "b-condition");
+        Assert.Null(DriveTask.Current);
+    }
+
+    [Fact]
     public void ThousandTasksOnOneWorker_AllEndAtTheirExactTimeDeterministically()
     {
         static long[] Run()

@@ -1,0 +1,105 @@
+using ClumsyCore;
+
+namespace ClumsyCore.Tests.Scheduling;
+
+/// <summary>The lock-free tick statistics: exact small buckets, lazily allocated large ones, consistent summaries.</summary>
+public sealed class TickStatisticsTests
+{
+    [Fact]
+    public void Histogram_ZerosOnly_StaysSmallAndSummarisesToZero()
+    {
+        var h = default(LatencyHistogram);
+        for (int i = 0; i < 1000; i++)
+        {
+            h.Record(i % 2 == 0 ? 0 : -5); // negative counts as 0
+        }
+
+        LatencySummary s = h.Summarize();
+
+        Assert.Equal(new LatencySummary(1000, 0, 0, 0, 0, 0, 0), s);
+        Assert.Equal([(0L, 0L, 1000)], h.Buckets());
+    }
+
+    [Fact]
+    public void Histogram_SmallAndLargeValues_MinMaxMeanExactPercentilesWithin3Percent()
+    {
+        var h = default(LatencyHistogram);
+        h.Record(0); // a zero first: the large buckets do not exist yet
+        var values = new List<long> { 0 };
+        for (long v = 1; v <= 100_000; v += 7)
+        {
+            h.Record(v); // crosses 32 ns: the large buckets are allocated on the way
+            values.Add(v);
+        }
+
+        LatencySummary s = h.Summarize();
+        values.Sort();
+
+        Assert.Equal(values.Count, s.Count);
+        Assert.Equal(0, s.MinNs);
+        Assert.Equal(values[^1], s.MaxNs);
+        Assert.Equal(values.Average(), s.MeanNs, 6);
+        long exactP50 = values[(int)Math.Ceiling(0.5 * values.Count) - 1];
+        long exactP99 = values[(int)Math.Ceiling(0.99 * values.Count) - 1];
+        Assert.InRange(s.P50Ns, exactP50 * 0.97, exactP50 * 1.03);
+        Assert.InRange(s.P99Ns, exactP99 * 0.97, exactP99 * 1.03);
+        Assert.Equal(values.Count, h.Buckets().Sum(b => b.Count));
+    }
+
+    [Fact]
+    public void Histogram_Preallocated_CountsTheSameAsLazy()
+    {
+        var lazy = default(LatencyHistogram);
+        var eager = default(LatencyHistogram);
+        eager.Preallocate();
+        foreach (long v in new long[] { 5, 40, 40, 1_000, 123_456_789, 0, 31, 32 })
+        {
+            lazy.Record(v);
+            eager.Record(v);
+        }
+
+        Assert.Equal(lazy.Summarize(), eager.Summarize());
+        Assert.Equal(lazy.Buckets(), eager.Buckets());
+    }
+
+    [Fact]
+    public void Recorder_ReadWhileWritten_SeesGrowingCountsAndNoTornSummary()
+    {
+        var r = new TickRecorder(1_000_000, preallocate: false);
+        var writer = new Thread(() =>
+        {
+            for (long k = 0; k < 2_000_000; k++)
+            {
+                r.RecordTick(k, k % 3 == 0 ? 0 : 1_000 + (k % 50_000), 10 + (k % 100));
+            }
+        });
+        writer.Start();
+
+        int reads = 0;
+        long lastTicks = 0, lastSamples = 0;
+        while (writer.IsAlive)
+        {
+            DriveTaskStatistics s = r.Snapshot();
+            reads++;
+            Assert.True(s.Ticks >= lastTicks, "ticks went backwards");
+            Assert.True(s.Lateness.Count >= lastSamples, "samples went backwards");
+            (lastTicks, lastSamples) = (s.Ticks, s.Lateness.Count);
+            if (s.Lateness.Count > 0)
+            {
+                Assert.InRange(s.Lateness.MaxNs, 0, 50_999);
+                Assert.InRange(s.Lateness.MinNs, 0, s.Lateness.MaxNs);
+                Assert.InRange(s.Lateness.P99Ns, s.Lateness.MinNs, s.Lateness.MaxNs);
+                Assert.InRange(s.Lateness.MeanNs, 0, 50_999);
+            }
+        }
+
+        writer.Join();
+        DriveTaskStatistics end = r.Snapshot();
+        Assert.True(reads > 0);
+        Assert.Equal(2_000_000, end.Ticks);
+        Assert.Equal(1_999_999, end.Lateness.Count); // tick 0's lateness is the start latency
+        Assert.Equal(2_000_000, end.MoveNextDuration.Count);
+        Assert.Equal(50_999, end.Lateness.MaxNs);
+        Assert.Equal(109, end.MoveNextDuration.MaxNs);
+    }
+}
