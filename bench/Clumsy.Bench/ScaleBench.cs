@@ -9,7 +9,7 @@ namespace Clumsy.Bench;
 internal sealed record ScaleDesign(string Label, int Workers, TimeSpan Tolerance)
 {
     /// <summary>The tolerance of the fleet design (the 1,000-task target's verdict).</summary>
-    public static readonly TimeSpan FleetTolerance = TimeSpan.FromMicroseconds(500);
+    public static readonly TimeSpan FleetTolerance = TimeSpan.FromMicroseconds(400);
 
     /// <summary>The default design: each DriveTask has its own thread (and one for its conditions).</summary>
     public static ScaleDesign Dedicated { get; } = new("dedicated threads", 0, TimeSpan.Zero);

@@ -78,11 +78,23 @@ public sealed partial class DriveTask
     /// <summary>Set when the task has ended.</summary>
     private readonly ClockSignal _completed;
 
-    /// <summary>How long before each deadline the dedicated loop spins instead of sleeping, in nanoseconds.</summary>
-    private readonly long _spinNs;
+    /// <summary>How long before each deadline the dedicated loop spins instead of sleeping, in nanoseconds (set before the loop starts).</summary>
+    private long _spinNs;
+
+    /// <summary>The default spin this task asks for (no spin set by its options or clock), granted within <see cref="DefaultSpinBudgetPpm"/>.</summary>
+    private readonly long _defaultSpinNs;
+
+    /// <summary>The share of a core, in millionths, this task's granted default spin holds in <see cref="s_defaultSpinPpm"/>.</summary>
+    private long _spinSharePpm;
 
     /// <summary>The longest default spin before a deadline.</summary>
     private static readonly TimeSpan s_maxDefaultSpin = TimeSpan.FromMicroseconds(200);
+
+    /// <summary>What the default spins of all running tasks may cost together: 10 % of one core, in millionths.</summary>
+    internal const long DefaultSpinBudgetPpm = 100_000;
+
+    /// <summary>The share of a core the default spins of the running tasks cost now, in millionths.</summary>
+    private static long s_defaultSpinPpm;
 
     /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
     private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
@@ -190,7 +202,12 @@ public sealed partial class DriveTask
             throw new ArgumentOutOfRangeException(nameof(options), spin, $"DriveTask '{Name}': the spin must be between 0 and half the interval ({(interval / 2).TotalMilliseconds} ms).");
         }
 
-        _spinNs = _clock.IsVirtual ? 0 : DriveClock.ToNanoseconds(options.Spin ?? (_clock.Spin > TimeSpan.Zero ? _clock.Spin : DefaultSpin(interval)));
+        if (!_clock.IsVirtual && _scheduler is null)
+        {
+            TimeSpan? chosen = options.Spin ?? (_clock.Spin > TimeSpan.Zero ? _clock.Spin : null);
+            _spinNs = chosen is { } c ? DriveClock.ToNanoseconds(c) : 0;
+            _defaultSpinNs = chosen is null ? DriveClock.ToNanoseconds(DefaultSpin(interval)) : 0;
+        }
         _logger = options.Logger ?? s_logger;
         _priorityAsked = options.Priority;
         _interrupt = _clock.CreateSignal();
@@ -238,7 +255,7 @@ public sealed partial class DriveTask
     /// How long before each deadline the task's loop stops sleeping and spins (zero on a virtual
     /// clock and on a shared scheduler); see <see cref="DriveTaskOptions.Spin"/>.
     /// </summary>
-    public TimeSpan Spin => _scheduler is null ? DriveClock.ToTimeSpan(_spinNs) : TimeSpan.Zero;
+    public TimeSpan Spin => DriveClock.ToTimeSpan(Volatile.Read(ref _spinNs));
 
     /// <summary>Where the task is in its life.</summary>
     public DriveTaskState State => (DriveTaskState)_state;
@@ -456,6 +473,47 @@ public sealed partial class DriveTask
     /// <summary>Stops the task for <paramref name="reason"/>; used by the pilot (DriveStop, watchdog).</summary>
     internal bool StopCore(StopReason reason, string detail) => TryStop(reason, -1, null, detail);
 
+    /// <summary>
+    /// Grants the default spin if the default spins of the running tasks stay within 10 % of one core
+    /// with it (a few tasks spin; a thousand do not all burn a core each); else the task sleeps to
+    /// its deadlines without spinning.
+    /// </summary>
+    private void TakeDefaultSpin()
+    {
+        if (_defaultSpinNs == 0)
+        {
+            return;
+        }
+
+        long share = Math.Max(1, _defaultSpinNs * 1_000_000 / _periodNs);
+        long current = Volatile.Read(ref s_defaultSpinPpm);
+        while (current + share <= DefaultSpinBudgetPpm)
+        {
+            long seen = Interlocked.CompareExchange(ref s_defaultSpinPpm, current + share, current);
+            if (seen == current)
+            {
+                _spinSharePpm = share;
+                Volatile.Write(ref _spinNs, _defaultSpinNs);
+                return;
+            }
+
+            current = seen;
+        }
+    }
+
+    /// <summary>Gives the default spin's share back (once) when the task ends.</summary>
+    private void ReturnDefaultSpin()
+    {
+        long share = Interlocked.Exchange(ref _spinSharePpm, 0);
+        if (share != 0)
+        {
+            Interlocked.Add(ref s_defaultSpinPpm, -share);
+        }
+    }
+
+    /// <summary>The share of a core the default spins of the running tasks cost now, in millionths (for tests).</summary>
+    internal static long DefaultSpinInUsePpm => Volatile.Read(ref s_defaultSpinPpm);
+
     /// <summary>The spin a task uses when its options and its clock set none: 1 % of the interval, at most 200 µs.</summary>
     private static TimeSpan DefaultSpin(TimeSpan interval)
     {
@@ -505,6 +563,7 @@ public sealed partial class DriveTask
                 return;
             }
 
+            TakeDefaultSpin();
             _loopParticipant = _clock.AddParticipant(Name);
             _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
             {
@@ -516,6 +575,7 @@ public sealed partial class DriveTask
         catch
         {
             // Nothing ran: give the vehicle back and leave no participant or registration behind.
+            ReturnDefaultSpin();
             _loopParticipant?.Leave();
             _loopThread = null;
             s_running.TryRemove(enumerator, out _);
@@ -680,6 +740,7 @@ public sealed partial class DriveTask
 
     private void Finish()
     {
+        ReturnDefaultSpin();
         _worker?.Forget(this);
         if (_movement is not null)
         {

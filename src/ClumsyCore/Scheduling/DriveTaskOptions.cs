@@ -32,7 +32,9 @@ public sealed class DriveTaskOptions
     /// a late wake-up from the operating system does not make the tick late. Default (null): the
     /// clock's own <see cref="DriveClock.Spin"/> if it has one, else 1 % of the interval, at most
     /// 200 µs — at most 1 % of a core per task, for ticks that start within a few microseconds
-    /// of their deadline unless the wake-up is later than that. <see cref="TimeSpan.Zero"/> never
+    /// of their deadline unless the wake-up is later than that. The default spins of all running
+    /// tasks together may cost at most 10 % of one core: a task started when that budget is used up
+    /// does not spin (<see cref="DriveTask.Spin"/> tells what a task got). <see cref="TimeSpan.Zero"/> never
     /// spins (the lowest CPU; ticks then start as late as the operating system wakes the thread,
     /// typically 50–300 µs on a virtual machine). Ignored on a virtual clock and on a shared
     /// scheduler (whose workers never spin). Range: 0 to half the interval.

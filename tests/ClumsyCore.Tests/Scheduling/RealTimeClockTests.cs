@@ -22,27 +22,6 @@ public sealed class RealTimeClockTests
         Assert.Same(DriveClock.RealTime, DriveClock.RealTime);
     }
 
-    [Theory]
-    [InlineData(20.0, null, 200.0)] // 1 % of 20 ms
-    [InlineData(5.0, null, 50.0)] // 1 % of 5 ms
-    [InlineData(1000.0, null, 200.0)] // capped at 200 µs
-    [InlineData(20.0, 0.0, 0.0)] // explicit: never spin
-    [InlineData(20.0, 3000.0, 3000.0)] // explicit
-    public void Spin_DefaultIsOnePercentOfTheIntervalAtMost200us_OrWhatTheOptionsSay(double intervalMs, double? spinUs, double expectedUs)
-    {
-        var options = new DriveTaskOptions
-        {
-            Clock = DriveClock.RealTime,
-            Interval = TimeSpan.FromMilliseconds(intervalMs),
-            Spin = spinUs is double us ? TimeSpan.FromMicroseconds(us) : null,
-        };
-
-        var task = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), options);
-        Assert.Equal(0, task.Wait());
-
-        Assert.Equal(TimeSpan.FromMicroseconds(expectedUs), task.Spin);
-    }
-
     [Fact]
     public void Spin_OfAClockWithItsOwnSpin_IsThatSpin_AndVirtualOrSharedTasksNeverSpin()
     {
