@@ -90,15 +90,24 @@ public sealed partial class DriveTask
         now = end;
         Volatile.Write(ref _lastCycle, end);
         _stats.RecordTick(k, start - deadline, end - start);
+        bool listened = false;
         if (DriveTaskTelemetry.Ticks.Enabled)
         {
             // Guarded: with no listener, Add is not free, and it runs on every tick of every task.
             DriveTaskTelemetry.Ticks.Add(1);
+            listened = true;
         }
 
         if (k > 0 && DriveTaskTelemetry.Lateness.Enabled)
         {
             DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e3);
+            listened = true;
+        }
+
+        if (listened)
+        {
+            // A meter listener runs its callbacks here: the next tick on a shared worker starts after them.
+            now = _clock.Timestamp;
         }
 
         if (!more)

@@ -37,7 +37,9 @@ public sealed class DriveTaskOptions
     /// does not spin (<see cref="DriveTask.Spin"/> tells what a task got). <see cref="TimeSpan.Zero"/> never
     /// spins (the lowest CPU; ticks then start as late as the operating system wakes the thread,
     /// typically 50–300 µs on a virtual machine). Ignored on a virtual clock and on a shared
-    /// scheduler (whose workers never spin). Range: 0 to half the interval.
+    /// scheduler (whose workers never spin). Range: 0 to half the interval. This is the Linux
+    /// behaviour; off Linux the clock's fallback sleeps in whole milliseconds and spins the last
+    /// 2 ms before every deadline whatever this says.
     /// </summary>
     public TimeSpan? Spin { get; init; }
 

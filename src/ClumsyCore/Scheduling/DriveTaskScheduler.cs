@@ -73,8 +73,10 @@ public sealed class DriveTaskScheduler : IDisposable
     /// deadline. For a fleet of tasks started at different moments, a tolerance of a few hundred
     /// microseconds turns thousands of separate wake-ups a second into a few, which is most of the
     /// CPU a large fleet costs; every tick is then up to <paramref name="tolerance"/> late (still on
-    /// its own slot, no drift). Stops and new conditions are never delayed by it. A task whose
-    /// interval is not longer than the tolerance is refused when it starts.
+    /// its own slot, no drift). Stops are never delayed by it (the worker winds a stopped task up at
+    /// once); a condition added to a running task is first polled on its next slot, up to the
+    /// tolerance late like every tick. A task whose interval is not longer than the tolerance is
+    /// refused when it starts.
     /// </param>
     /// <returns>The scheduler; dispose it when done.</returns>
     /// <exception cref="ArgumentNullException"><paramref name="clock"/> or <paramref name="name"/> is null.</exception>
@@ -188,6 +190,9 @@ public sealed class DriveTaskScheduler : IDisposable
         /// <summary>Live tasks, to stop them on dispose.</summary>
         private readonly HashSet<DriveTask> _tasks = [];
 
+        /// <summary>Tasks that ended before their <see cref="Add"/> ran (stopped between being assigned and added): not to be added.</summary>
+        private readonly HashSet<DriveTask> _endedBeforeAdd = [];
+
         /// <summary>The buckets by deadline. Worker thread only.</summary>
         private readonly Dictionary<long, Bucket> _buckets = [];
 
@@ -265,7 +270,11 @@ public sealed class DriveTaskScheduler : IDisposable
             lock (_lock)
             {
                 ObjectDisposedException.ThrowIf(_shuttingDown, _owner);
-                _tasks.Add(work.Task);
+                if (!_endedBeforeAdd.Remove(work.Task))
+                {
+                    _tasks.Add(work.Task);
+                }
+
                 _inbox.Add((work, deadline));
             }
 
@@ -288,7 +297,11 @@ public sealed class DriveTaskScheduler : IDisposable
         {
             lock (_lock)
             {
-                _tasks.Remove(task);
+                if (!_tasks.Remove(task))
+                {
+                    // Stopped (and wound up through the urgent list) before its Add ran.
+                    _endedBeforeAdd.Add(task);
+                }
             }
 
             WakeUnlessSelf();
@@ -310,9 +323,18 @@ public sealed class DriveTaskScheduler : IDisposable
 
         public void Shutdown()
         {
+            DriveTask[] stragglers;
             lock (_lock)
             {
                 _shuttingDown = true;
+                stragglers = _tasks.ToArray();
+            }
+
+            // A task added after StopAll took its copy (it passed Assign just before the scheduler
+            // was disposed) is stopped here: from now on no task can be added.
+            foreach (DriveTask t in stragglers)
+            {
+                t.StopCore(StopReason.StopRequested, $"the scheduler '{_owner.Name}' was disposed");
             }
 
             _wake.Set();
@@ -430,9 +452,14 @@ public sealed class DriveTaskScheduler : IDisposable
                     _lastBucket = null;
                 }
 
-                bucket.SortIfNeeded();
+                if (bucket.SortIfNeeded())
+                {
+                    now = clock.Timestamp;
+                }
+
                 Entry[] items = bucket.Items;
                 int count = bucket.Count;
+                bool ran = false;
                 for (int i = 0; i < count; i++)
                 {
                     Entry e = items[i];
@@ -440,13 +467,15 @@ public sealed class DriveTaskScheduler : IDisposable
                     if (!w.IsFinished && w.Version == e.Version)
                     {
                         Reschedule(w, w.Run(ref now));
+                        ran = true;
                     }
                 }
 
                 bucket.Clear();
                 _spareBuckets.Push(bucket);
-                if (count == 0)
+                if (!ran)
                 {
+                    // Only stale entries: nothing read the clock since the last reading.
                     now = clock.Timestamp;
                 }
             }
@@ -528,13 +557,17 @@ public sealed class DriveTaskScheduler : IDisposable
                 Items[Count++] = e;
             }
 
-            public void SortIfNeeded()
+            /// <summary>Sorts the entries if they were added out of order; true if it sorted (time passed).</summary>
+            public bool SortIfNeeded()
             {
-                if (_unsorted)
+                if (!_unsorted)
                 {
-                    Array.Sort(Items, 0, Count, s_byTask);
-                    _unsorted = false;
+                    return false;
                 }
+
+                Array.Sort(Items, 0, Count, s_byTask);
+                _unsorted = false;
+                return true;
             }
 
             public void Clear()

@@ -46,8 +46,9 @@ public readonly record struct DriveTaskStatistics(
 
 /// <summary>
 /// A log-linear histogram of non-negative nanosecond values: exact below 32, then 32 buckets
-/// per power of two (relative error under 3 %), up to about 2^40 ns (18 min). Fixed size; no
-/// allocation after construction. One writer; readers on other threads may read while it writes.
+/// per power of two (relative error under 3 %), up to about 2^40 ns (18 min). Fixed size: at most
+/// one allocation in its life (the buckets from 32 ns up, see below). One writer; readers on other
+/// threads may read while it writes.
 /// </summary>
 /// <remarks>
 /// A struct kept as a field of its owner (never copied): its counters and the 32 exact buckets
