@@ -288,15 +288,9 @@ internal sealed class MissionExecutor
 
     private static bool TryAddCondition(DriveTask task, IEnumerable<bool> condition, int id)
     {
-        try
-        {
-            task.DoUntil(condition, id);
-            return true;
-        }
-        catch (InvalidOperationException) when (task.State != DriveTaskState.Running)
-        {
-            return false;
-        }
+        // On a task that is already stopping or has ended DoUntil does not start the condition.
+        task.DoUntil(condition, id);
+        return task.State == DriveTaskState.Running;
     }
 
     private void Note(RowSpec row, ActionSpec action, string note)

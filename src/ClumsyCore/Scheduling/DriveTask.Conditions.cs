@@ -17,7 +17,13 @@ public sealed partial class DriveTask
     /// <param name="condition">The condition: yields false while the task may go on, true to stop it.</param>
     /// <returns>The condition's id, which <see cref="stopped_reason"/> and <see cref="Wait()"/> report when it fires.</returns>
     /// <exception cref="ArgumentNullException"><paramref name="condition"/> is null.</exception>
-    /// <exception cref="InvalidOperationException">The task is stopping or has ended.</exception>
+    /// <remarks>
+    /// A task that is already stopping or has ended — its movement may end on its very first tick,
+    /// before the caller gets to <c>DoUntil</c> — has nothing left to stop: the condition is then
+    /// not started (never enumerated), the call returns the id it would have had and logs that, and
+    /// <see cref="Wait()"/> reports how the task ended. So the seed's
+    /// <c>WaitDriveTaskBegin(m).DoUntil(c); Wait()</c> never fails on that race.
+    /// </remarks>
     public int DoUntil(IEnumerable<bool> condition) => AddCondition(condition, null);
 
     /// <summary>Adds a stop condition with an id of the caller's choosing.</summary>
@@ -26,7 +32,7 @@ public sealed partial class DriveTask
     /// <returns><paramref name="id"/>.</returns>
     /// <exception cref="ArgumentOutOfRangeException"><paramref name="id"/> is zero or negative.</exception>
     /// <exception cref="ArgumentException"><paramref name="id"/> is already used.</exception>
-    /// <exception cref="InvalidOperationException">The task is stopping or has ended.</exception>
+    /// <remarks>On a task that is stopping or has ended the condition is not started; see <see cref="DoUntil(IEnumerable{bool})"/>.</remarks>
     public int DoUntil(IEnumerable<bool> condition, int id)
     {
         ArgumentOutOfRangeException.ThrowIfNegativeOrZero(id);
@@ -36,17 +42,22 @@ public sealed partial class DriveTask
     private int AddCondition(IEnumerable<bool> condition, int? id)
     {
         ArgumentNullException.ThrowIfNull(condition);
-        ThrowIfNotRunning();
+        if (_state != (int)DriveTaskState.Running)
+        {
+            return NotStarted(id);
+        }
+
         IEnumerator<bool> enumerator = condition.GetEnumerator()
             ?? throw new InvalidOperationException($"DriveTask '{Name}': the condition's GetEnumerator() returned null.");
         Exception? refusal = null;
+        bool ended = false;
         bool startThread = false;
         int assigned = 0;
         lock (_lock)
         {
             if (_state != (int)DriveTaskState.Running)
             {
-                refusal = NotRunningError();
+                ended = true;
             }
             else if (id is int wanted && _conditions.Exists(c => c.Id == wanted))
             {
@@ -85,10 +96,15 @@ public sealed partial class DriveTask
             }
         }
 
-        if (refusal is not null)
+        if (refusal is not null || ended)
         {
             enumerator.Dispose();
-            throw refusal;
+            if (refusal is not null)
+            {
+                throw refusal;
+            }
+
+            return NotStarted(id);
         }
 
         if (_scheduler is not null)
@@ -107,16 +123,18 @@ public sealed partial class DriveTask
         return assigned;
     }
 
-    private void ThrowIfNotRunning()
+    /// <summary>A condition for a task that is stopping or has ended: not started; the id it would have had, logged.</summary>
+    private int NotStarted(int? id)
     {
-        if (_state != (int)DriveTaskState.Running)
+        int wouldBe;
+        lock (_lock)
         {
-            throw NotRunningError();
+            wouldBe = id ?? _nextConditionId;
         }
-    }
 
-    private InvalidOperationException NotRunningError() =>
-        new($"DriveTask '{Name}' is {State.ToString().ToLowerInvariant()} ({StopReason}); conditions can only be added while it runs.");
+        DriveTaskTelemetry.ConditionAfterEnd(_logger, Name, State, StopReason, wouldBe);
+        return wouldBe;
+    }
 
     private void ConditionMain()
     {

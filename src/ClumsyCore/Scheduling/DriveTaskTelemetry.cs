@@ -68,6 +68,9 @@ internal static partial class DriveTaskTelemetry
     [LoggerMessage(EventId = 4, Level = LogLevel.Error, Message = "DriveTask '{Task}': {What}")]
     public static partial void Failure(ILogger logger, string task, string what, Exception exception);
 
+    [LoggerMessage(EventId = 6, Level = LogLevel.Information, Message = "DriveTask '{Task}' is {State} ({Reason}): condition {Id} was not started, since there is nothing left for it to stop.")]
+    public static partial void ConditionAfterEnd(ILogger logger, string task, DriveTaskState state, StopReason reason, int id);
+
     [LoggerMessage(EventId = 5, Level = LogLevel.Debug, Message = "DriveTask '{Task}' loop thread priority: asked {Asked}, got {Granted}.")]
     public static partial void PriorityResult(ILogger logger, string task, DriveThreadPriority asked, GrantedPriority granted);
 }

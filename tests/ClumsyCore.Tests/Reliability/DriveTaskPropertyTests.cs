@@ -219,11 +219,12 @@ internal static class DriveTaskScenarioRunner
             stopper.Join();
         }
 
-        // DoUntil after the end is refused and never runs the condition, whatever the end was.
+        // DoUntil after the end does not start the condition, whatever the end was, and changes nothing.
         var late = new Counted(Condition(new ConditionSpec(null, 0, ConditionSpec.Never, ConditionSpec.Never), -1, rec));
-        Assert.Throws<InvalidOperationException>(() => task.DoUntil(late));
+        task.DoUntil(late);
         Assert.Equal(0, late.MoveNexts);
-        Assert.Equal(late.Enumerators, late.Disposed);
+        Assert.Equal(0, late.Enumerators);
+        Assert.Equal(DriveTaskState.Ended, task.State);
 
         pilot.Dispose();
         scheduler?.Dispose();

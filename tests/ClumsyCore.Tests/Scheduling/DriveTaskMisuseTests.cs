@@ -79,38 +79,45 @@ public sealed class DriveTaskMisuseTests
     }
 
     [Fact]
-    public void DoUntil_AfterTheTaskEnded_ThrowsInvalidOperationSayingItEnded_ConditionNeverRun()
+    public void DoUntil_AfterTheTaskEnded_DoesNotStartTheCondition_ReturnsItsId_AndWaitReportsTheEnd()
     {
         using var vt = new VirtualTime();
         var task = DriveTask.WaitDriveTaskBegin(new Probe(vt.Clock).Movement(3), vt.Options());
         Assert.Equal(0, task.Wait());
         var condition = new Counted(new Probe(vt.Clock).Condition(firesAt: 0));
 
-        var ex = Assert.Throws<InvalidOperationException>(() => task.DoUntil(condition));
+        Assert.Equal(1, task.DoUntil(condition)); // the id it would have had
+        Assert.Equal(8, task.DoUntil(condition, 8));
 
-        Assert.Contains("ended", ex.Message, StringComparison.Ordinal);
-        Assert.Contains(task.Name, ex.Message, StringComparison.Ordinal);
+        Assert.Equal(0, condition.Enumerators); // never enumerated, so nothing to dispose
         Assert.Equal(0, condition.MoveNexts);
-
-        // The engine refuses before asking for an enumerator; any enumerator it did take is disposed once.
-        Assert.Equal(condition.Enumerators, condition.Disposed);
-        Assert.Throws<InvalidOperationException>(() => task.DoUntil(condition, 8));
-        Assert.Equal(0, condition.MoveNexts);
-        Assert.Equal(condition.Enumerators, condition.Disposed);
+        Assert.Equal(0, task.Wait()); // the seed's "DoUntil, then Wait" still returns the movement's end
         Assert.Equal(StopReason.Completed, task.StopReason);
     }
 
     [Fact]
-    public void DoUntil_TaskStopsWhileTheConditionIsBeingAdded_ThrowsAndDisposesTheEnumeratorUnrun()
+    public void DoUntil_OnATaskThatEndsOnItsFirstTick_TheSeedSnippetReturnsZero_RealTime()
+    {
+        for (int i = 0; i < 200; i++)
+        {
+            var condition = new Counted(new Probe(DriveClock.RealTime).Condition(firesAt: 1_000_000));
+            var driveTask = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(0), new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(1) });
+            driveTask.DoUntil(condition);
+            Assert.Equal(0, driveTask.Wait()); // whether DoUntil came before or after the end
+            Assert.Equal(condition.Enumerators, condition.Disposed);
+        }
+    }
+
+    [Fact]
+    public void DoUntil_TaskStopsWhileTheConditionIsBeingAdded_DisposesTheEnumeratorUnrun()
     {
         using var vt = new VirtualTime();
         var task = DriveTask.WaitDriveTaskBegin(new Probe(vt.Clock).Movement(1000), vt.Options());
 
         // The stop lands between DoUntil's first check and its registration: inside GetEnumerator().
         var condition = new Counted(new StopsTaskOnGetEnumerator(task, new Probe(vt.Clock).Condition(firesAt: 0)));
-        var ex = Assert.Throws<InvalidOperationException>(() => task.DoUntil(condition));
+        Assert.Equal(1, task.DoUntil(condition)); // not started: the task is stopping
 
-        Assert.Contains("stopping", ex.Message, StringComparison.Ordinal);
         Assert.Equal(1, condition.Enumerators);
         Assert.Equal(1, condition.Disposed);
         Assert.Equal(0, condition.MoveNexts);
