@@ -771,7 +771,7 @@ public sealed partial class DriveTask
         }
 
         DriveTaskTelemetry.TaskEnded(reason);
-        long ticks = _stats.Snapshot().Ticks;
+        long ticks = _stats.Ticks; // not a whole snapshot (its percentiles walk both histograms), for one number
         DriveTaskTelemetry.Ended(_logger, Name, reason, code, ticks, detail);
         _completed.Set();
         try

@@ -338,6 +338,9 @@ internal sealed class TickRecorder
     /// <summary>Records the priority the thread running the movement obtained.</summary>
     public void SetPriority(GrantedPriority priority) => _priority = priority;
 
+    /// <summary>Ticks so far.</summary>
+    public long Ticks => Volatile.Read(ref _ticks);
+
     public DriveTaskStatistics Snapshot() => new(
         Volatile.Read(ref _ticks),
         Volatile.Read(ref _overruns),

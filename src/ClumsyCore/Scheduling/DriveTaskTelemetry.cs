@@ -42,7 +42,10 @@ internal static partial class DriveTaskTelemetry
     public static void TaskEnded(StopReason reason)
     {
         Interlocked.Decrement(ref s_running);
-        Stops.Add(1, new KeyValuePair<string, object?>("cause", ReasonTag(reason)));
+        if (Stops.Enabled)
+        {
+            Stops.Add(1, new KeyValuePair<string, object?>("cause", ReasonTag(reason)));
+        }
     }
 
     private static string ReasonTag(StopReason reason) => reason switch
