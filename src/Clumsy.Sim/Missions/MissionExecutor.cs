@@ -255,7 +255,8 @@ internal sealed class MissionExecutor
 
         foreach ((int id, _, IEnumerable<bool> sequence) in conditions)
         {
-            if (!TryAddCondition(task, sequence, id))
+            task.DoUntil(sequence, id); // not started if the task is already stopping or has ended
+            if (task.State != DriveTaskState.Running)
             {
                 break; // the movement ended before its conditions were all added
             }
@@ -284,13 +285,6 @@ internal sealed class MissionExecutor
         }
 
         return result;
-    }
-
-    private static bool TryAddCondition(DriveTask task, IEnumerable<bool> condition, int id)
-    {
-        // On a task that is already stopping or has ended DoUntil does not start the condition.
-        task.DoUntil(condition, id);
-        return task.State == DriveTaskState.Running;
     }
 
     private void Note(RowSpec row, ActionSpec action, string note)

@@ -70,6 +70,26 @@ public abstract class DriveClock
     /// <exception cref="ArgumentException">The signal belongs to another clock, or there is neither signal nor finite deadline.</exception>
     public bool WaitUntil(long deadline, ClockSignal? signal)
     {
+        ThrowIfBadWait(deadline, signal);
+        return WaitUntilCore(deadline, signal);
+    }
+
+    /// <summary>
+    /// Waits like <see cref="WaitUntil"/>, finishing the wait with a spin of <paramref name="spinNs"/>
+    /// before the deadline where the clock can (the real-time clock); others ignore the spin.
+    /// </summary>
+    internal bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs)
+    {
+        ThrowIfBadWait(deadline, signal);
+        return WaitUntilSpinningCore(deadline, signal, spinNs);
+    }
+
+    /// <summary>The wait of <see cref="WaitUntilSpinning"/>, arguments checked; by default the spin is ignored.</summary>
+    private protected virtual bool WaitUntilSpinningCore(long deadline, ClockSignal? signal, long spinNs) => WaitUntilCore(deadline, signal);
+
+    /// <summary>Refuses a signal of another clock, and a wait that could never end.</summary>
+    private void ThrowIfBadWait(long deadline, ClockSignal? signal)
+    {
         if (signal is not null && !ReferenceEquals(signal.Clock, this))
         {
             throw new ArgumentException("The signal was created by another clock.", nameof(signal));
@@ -79,15 +99,7 @@ public abstract class DriveClock
         {
             throw new ArgumentException("Waiting forever with no signal would never return.", nameof(deadline));
         }
-
-        return WaitUntilCore(deadline, signal);
     }
-
-    /// <summary>
-    /// Waits like <see cref="WaitUntil"/>, finishing the wait with a spin of <paramref name="spinNs"/>
-    /// before the deadline where the clock can (the real-time clock); others ignore the spin.
-    /// </summary>
-    internal virtual bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs) => WaitUntil(deadline, signal);
 
     /// <summary>Blocks until <paramref name="signal"/> is set.</summary>
     /// <param name="signal">A signal created by this clock.</param>

@@ -56,15 +56,7 @@ internal sealed unsafe class RealTimeClock : DriveClock
     private protected override bool WaitUntilCore(long deadline, ClockSignal? signal) => WaitSpinning(deadline, signal, _spinNs);
 
     /// <inheritdoc/>
-    internal override bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs)
-    {
-        if (signal is not null && !ReferenceEquals(signal.Clock, this))
-        {
-            throw new ArgumentException("The signal was created by another clock.", nameof(signal));
-        }
-
-        return WaitSpinning(deadline, signal, spinNs);
-    }
+    private protected override bool WaitUntilSpinningCore(long deadline, ClockSignal? signal, long spinNs) => WaitSpinning(deadline, signal, spinNs);
 
     /// <summary>Sleeps until <paramref name="spinNs"/> before the deadline, then spins; the signal ends it early.</summary>
     private bool WaitSpinning(long deadline, ClockSignal? signal, long spinNs)
