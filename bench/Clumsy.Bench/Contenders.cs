@@ -225,18 +225,22 @@ internal abstract class Contender
         }
     }
 
-    /// <summary>The engine: default settings (which spin 1 % of P, at most 200 µs), or its precision option (200 µs spin + SCHED_FIFO).</summary>
+    /// <summary>The engine: default settings (which spin 1 % of P, at most 200 µs), or its precision option (a longer spin + SCHED_FIFO).</summary>
     private sealed class DriveTaskContender(bool precision) : Contender
     {
-        /// <summary>The precision option's clock: sleep to 200 µs before each deadline, then spin.</summary>
-        private static readonly DriveClock s_precisionClock = DriveClock.CreateRealTime(TimeSpan.FromMicroseconds(200));
+        /// <summary>
+        /// The precision option's spin: the last <c>min(P / 2, 1 ms)</c> before each deadline. On this host a SCHED_FIFO
+        /// thread's absolute sleep overshoots by more than 200 µs on ~0.5 % of wake-ups and by more than 1 ms on ~0.07 %
+        /// (measured standalone), so a 200 µs spin leaves the p99 to the wake-ups; 1 ms covers them at 5 % of a core for 20 ms.
+        /// </summary>
+        public static TimeSpan PrecisionSpin(TimeSpan period) => TimeSpan.FromTicks(Math.Min(period.Ticks / 2, TimeSpan.TicksPerMillisecond));
 
         public override string Id => precision ? "drivetask-precision" : "drivetask-default";
 
         public override string Title => precision ? "DriveTask precision" : "DriveTask default";
 
         public override string Description => precision
-            ? "`DriveClock.CreateRealTime(200 µs spin)` + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)"
+            ? "`DriveClock.RealTime` + `DriveTaskOptions.Spin = min(P/2, 1 ms)` (sleep to 1 ms before each 20 ms deadline, 500 µs at 1 ms, then spin) + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)"
             : "`DriveClock.RealTime`, default options: absolute futex deadline, waking 1 % of P (at most 200 µs) early and spinning the rest (`DriveTaskOptions.Spin` default); default priority (`Raised`: nice −10)";
 
         public override bool IsDriveTask => true;
@@ -244,7 +248,7 @@ internal abstract class Contender
         public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
         {
             var options = precision
-                ? new DriveTaskOptions { Clock = s_precisionClock, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime }
+                ? new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime, Spin = PrecisionSpin(period) }
                 : new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-default" };
             DriveTask task = DriveTask.WaitDriveTaskBegin(movement, options);
             bool timedOut = false;
