@@ -42,7 +42,7 @@ public sealed partial class DriveTask
     private int AddCondition(IEnumerable<bool> condition, int? id)
     {
         ArgumentNullException.ThrowIfNull(condition);
-        if (_state != (int)DriveTaskState.Running)
+        if (_hot.State != (int)DriveTaskState.Running)
         {
             return NotStarted(id);
         }
@@ -55,7 +55,7 @@ public sealed partial class DriveTask
         int assigned = 0;
         lock (_lock)
         {
-            if (_state != (int)DriveTaskState.Running)
+            if (_hot.State != (int)DriveTaskState.Running)
             {
                 ended = true;
             }
@@ -86,7 +86,7 @@ public sealed partial class DriveTask
                 {
                     startThread = true;
                     _pendingWorkers++;
-                    _conditionParticipant = _clock.AddParticipant(Name + ".conditions");
+                    _conditionParticipant = _hot.Clock.AddParticipant(Name + ".conditions");
                     _conditionThread = new Thread(ConditionMain, maxStackSize: 1024 * 1024)
                     {
                         IsBackground = true,
@@ -140,7 +140,7 @@ public sealed partial class DriveTask
     {
         _conditionParticipant?.Attach();
         t_current = this;
-        if (!_clock.IsVirtual)
+        if (!_hot.Clock.IsVirtual)
         {
             ThreadTuning.Apply(_priorityAsked); // conditions keep up with the loop they guard
         }
@@ -177,19 +177,19 @@ public sealed partial class DriveTask
 
             if (n == 0)
             {
-                _clock.Wait(_conditionWake);
+                _hot.Clock.Wait(_conditionWake);
                 continue;
             }
 
             long slot = NextConditionSlot(lastSlot);
-            if (_clock.WaitUntil(_t0 + (slot * _periodNs), _conditionWake))
+            if (_hot.Clock.WaitUntil(_hot.T0 + (slot * _hot.PeriodNs), _conditionWake))
             {
                 continue;
             }
 
             // A stop decided at this very instant (by the loop, a stopper or DriveStop running before
             // this thread on the same slot) does not wake the wait through the signal: start no new poll.
-            if (_state != (int)DriveTaskState.Running)
+            if (_hot.State != (int)DriveTaskState.Running)
             {
                 return;
             }
@@ -207,7 +207,7 @@ public sealed partial class DriveTask
     {
         lock (_lock)
         {
-            if (_state != (int)DriveTaskState.Running)
+            if (_hot.State != (int)DriveTaskState.Running)
             {
                 return -1;
             }
@@ -227,7 +227,7 @@ public sealed partial class DriveTask
 
     /// <summary>The first tick slot at or after now and after <paramref name="lastSlot"/>.</summary>
     private long NextConditionSlot(long lastSlot) =>
-        Math.Max(lastSlot + 1, ((_clock.Timestamp - _t0) + _periodNs - 1) / _periodNs);
+        Math.Max(lastSlot + 1, ((_hot.Clock.Timestamp - _hot.T0) + _hot.PeriodNs - 1) / _hot.PeriodNs);
 
     /// <summary>Polls the first <paramref name="n"/> buffered conditions; false once the task is stopping.</summary>
     private bool PollRound(int n)
@@ -259,14 +259,14 @@ public sealed partial class DriveTask
             }
         }
 
-        _stats.RecordConditionPoll();
+        _hot.Stats.RecordConditionPoll();
         if (fired != int.MaxValue)
         {
             TryStop(StopReason.ConditionFired, fired, null, $"condition {fired} fired");
             return false;
         }
 
-        return _state == (int)DriveTaskState.Running;
+        return _hot.State == (int)DriveTaskState.Running;
     }
 
     /// <summary>Disposes every condition exactly once, on the condition thread.</summary>

@@ -3,6 +3,65 @@ namespace ClumsyCore;
 /// <content>The loop thread: fixed-rate ticks of the movement on absolute deadlines.</content>
 public sealed partial class DriveTask
 {
+    /// <summary>What every tick reads and writes (see <see cref="TickState"/>).</summary>
+    private TickState _hot;
+
+    /// <summary>
+    /// The fields every tick reads or writes, kept side by side: the runtime lays out a class's fields
+    /// by kind (references, then 64-bit values, then 32-bit ones), which spread these over five cache
+    /// lines of the task; a struct keeps them within two, which is what a shared worker running
+    /// 10,000 tasks a tick at a time waits for.
+    /// </summary>
+    private struct TickState
+    {
+        /// <summary>The movement's enumerator.</summary>
+        public IEnumerator<bool>? Movement;
+
+        /// <summary>The tick statistics.</summary>
+        public TickRecorder Stats;
+
+        /// <summary>The clock the task runs on.</summary>
+        public DriveClock Clock;
+
+        /// <summary>The shared worker this task runs on, or null for dedicated threads.</summary>
+        public DriveTaskScheduler.Worker? Worker;
+
+        /// <summary>The tick period in nanoseconds.</summary>
+        public long PeriodNs;
+
+        /// <summary>The timestamp of the first deadline.</summary>
+        public long T0;
+
+        /// <summary>When the last control cycle (movement <c>MoveNext()</c>) completed; <c>t0</c> before the first.</summary>
+        public long LastCycle;
+
+        /// <summary>The next tick index of the movement on a shared worker (worker thread only).</summary>
+        public long SharedTick;
+
+        /// <summary>
+        /// Ticks after the first whose lateness and MoveNext duration were both 0 (every tick on a
+        /// virtual clock): counted here, beside the rest of a tick's state, instead of in the
+        /// recorder; <see cref="TickRecorder.Snapshot"/> adds them back. Movement thread only.
+        /// </summary>
+        public long ZeroTicks;
+
+        /// <summary>The lifecycle state, as an int for volatile access.</summary>
+        public volatile int State;
+    }
+
+    /// <summary>Records one tick's lateness and duration; the movement's thread only.</summary>
+    private void RecordTick(long k, long lateness, long duration)
+    {
+        if (lateness <= 0 && duration <= 0 && k != 0)
+        {
+            Volatile.Write(ref _hot.ZeroTicks, _hot.ZeroTicks + 1);
+        }
+        else
+        {
+            _hot.Stats.RecordTick(k, lateness, duration);
+        }
+    }
+
     /// <summary>At most one overrun log message per this many nanoseconds.</summary>
     private const long OverrunLogIntervalNs = 1_000_000_000;
 
@@ -12,8 +71,8 @@ public sealed partial class DriveTask
         t_current = this;
         try
         {
-            GrantedPriority granted = _clock.IsVirtual ? GrantedPriority.Virtual : ThreadTuning.Apply(_priorityAsked);
-            _stats.SetPriority(granted);
+            GrantedPriority granted = _hot.Clock.IsVirtual ? GrantedPriority.Virtual : ThreadTuning.Apply(_priorityAsked);
+            _hot.Stats.SetPriority(granted);
             DriveTaskTelemetry.PriorityResult(_logger, Name, _priorityAsked, granted);
             RunTicks();
         }
@@ -23,7 +82,7 @@ public sealed partial class DriveTask
         }
         finally
         {
-            if (_state == (int)DriveTaskState.Running)
+            if (_hot.State == (int)DriveTaskState.Running)
             {
                 TryStop(StopReason.Faulted, -1, new InvalidOperationException($"DriveTask '{Name}': the loop ended without a stop."), "the loop ended without a stop");
             }
@@ -41,13 +100,13 @@ public sealed partial class DriveTask
         long k = 0;
         while (true)
         {
-            long deadline = _t0 + (k * _periodNs);
-            if (_clock.WaitUntilSpinning(deadline, _interrupt, _spinNs) || _state != (int)DriveTaskState.Running)
+            long deadline = _hot.T0 + (k * _hot.PeriodNs);
+            if (_hot.Clock.WaitUntilSpinning(deadline, _interrupt, _spinNs) || _hot.State != (int)DriveTaskState.Running)
             {
                 return;
             }
 
-            long start = _clock.Timestamp;
+            long start = _hot.Clock.Timestamp;
             if (!TickOnce(ref k, ref start))
             {
                 return;
@@ -68,28 +127,28 @@ public sealed partial class DriveTask
     /// </param>
     private bool TickOnce(ref long k, ref long now)
     {
-        long period = _periodNs;
-        long t0 = _t0;
+        long period = _hot.PeriodNs;
+        long t0 = _hot.T0;
         long deadline = t0 + (k * period);
         long start = now;
         bool more;
         try
         {
-            more = _movement!.MoveNext();
+            more = _hot.Movement!.MoveNext();
         }
         catch (Exception ex)
         {
-            now = _clock.Timestamp;
-            _stats.RecordTick(k, start - deadline, now - start);
+            now = _hot.Clock.Timestamp;
+            RecordTick(k, start - deadline, now - start);
             TryStop(StopReason.Faulted, -1, ex, $"the movement threw on tick {k}");
-            now = _clock.Timestamp;
+            now = _hot.Clock.Timestamp;
             return false;
         }
 
-        long end = _clock.Timestamp;
+        long end = _hot.Clock.Timestamp;
         now = end;
-        Volatile.Write(ref _lastCycle, end);
-        _stats.RecordTick(k, start - deadline, end - start);
+        Volatile.Write(ref _hot.LastCycle, end);
+        RecordTick(k, start - deadline, end - start);
         bool listened = false;
         if (DriveTaskTelemetry.Ticks.Enabled)
         {
@@ -107,7 +166,7 @@ public sealed partial class DriveTask
         if (listened)
         {
             // A meter listener runs its callbacks here: the next tick on a shared worker starts after them.
-            now = _clock.Timestamp;
+            now = _hot.Clock.Timestamp;
         }
 
         if (!more)
@@ -118,7 +177,7 @@ public sealed partial class DriveTask
             }
 
             TryStop(StopReason.Completed, 0, null, "the movement ended");
-            now = _clock.Timestamp;
+            now = _hot.Clock.Timestamp;
             return false;
         }
 
@@ -129,7 +188,7 @@ public sealed partial class DriveTask
             // Overran: resume at the first slot at or after now, in phase; no catch-up burst.
             long slot = ((end - t0) + period - 1) / period;
             OnOverrun(k, end - nextDeadline, slot - next, end);
-            now = _clock.Timestamp;
+            now = _hot.Clock.Timestamp;
             next = slot;
         }
 
@@ -139,12 +198,12 @@ public sealed partial class DriveTask
 
     private void OnOverrun(long tick, long overByNs, long missedSlots, long now)
     {
-        _stats.RecordOverrun(missedSlots);
+        _hot.Stats.RecordOverrun(missedSlots);
         DriveTaskTelemetry.Overruns.Add(1);
         _overrunCount++;
         if (now - _lastOverrunLog >= OverrunLogIntervalNs || _lastOverrunLog == long.MinValue)
         {
-            DriveTaskTelemetry.Overrun(_logger, Name, _periodNs / 1e6, tick, overByNs / 1e3, _overrunCount, _overrunsNotLogged);
+            DriveTaskTelemetry.Overrun(_logger, Name, _hot.PeriodNs / 1e6, tick, overByNs / 1e3, _overrunCount, _overrunsNotLogged);
             _lastOverrunLog = now;
             _overrunsNotLogged = 0;
         }
@@ -159,7 +218,7 @@ public sealed partial class DriveTask
     {
         try
         {
-            _movement?.Dispose();
+            _hot.Movement?.Dispose();
         }
         catch (Exception ex)
         {

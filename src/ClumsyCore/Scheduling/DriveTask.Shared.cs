@@ -3,17 +3,11 @@ namespace ClumsyCore;
 /// <content>Running on a shared <see cref="DriveTaskScheduler"/> instead of dedicated threads.</content>
 public sealed partial class DriveTask
 {
-    /// <summary>The shared worker this task runs on, or null for dedicated threads.</summary>
-    private DriveTaskScheduler.Worker? _worker;
-
     /// <summary>The movement's work on the shared worker.</summary>
     private MovementWork? _movementWork;
 
     /// <summary>The conditions' work on the shared worker, once a condition was added.</summary>
     private ConditionWork? _conditionWork;
-
-    /// <summary>The next tick index of the movement on a shared worker (worker thread only).</summary>
-    private long _sharedTick;
 
     /// <summary>The scheduler this task runs on, or null when it has its own threads.</summary>
     public DriveTaskScheduler? Scheduler { get; private set; }
@@ -23,14 +17,14 @@ public sealed partial class DriveTask
     {
         Scheduler = scheduler;
         _movementWork = new MovementWork(this);
-        _worker = worker; // before Add: the worker may run the first tick at once, and it reads this
+        _hot.Worker = worker; // before Add: the worker may run the first tick at once, and it reads this
         try
         {
-            worker.Add(_movementWork, _t0);
+            worker.Add(_movementWork, _hot.T0);
         }
         catch
         {
-            _worker = null;
+            _hot.Worker = null;
             Scheduler = null;
             throw;
         }
@@ -44,28 +38,28 @@ public sealed partial class DriveTask
             Volatile.Write(ref _conditionWork, new ConditionWork(this));
         }
 
-        _worker!.Urgent(Volatile.Read(ref _conditionWork)!);
+        _hot.Worker!.Urgent(Volatile.Read(ref _conditionWork)!);
     }
 
     /// <summary>After a stop was decided: have the shared worker wind the task up now.</summary>
     private void WakeSharedForStop()
     {
-        if (_worker is null)
+        if (_hot.Worker is null)
         {
             return;
         }
 
-        _worker.Urgent(_movementWork!);
+        _hot.Worker.Urgent(_movementWork!);
         if (Volatile.Read(ref _conditionWork) is { } c)
         {
-            _worker.Urgent(c);
+            _hot.Worker.Urgent(c);
         }
     }
 
     /// <summary>Throws when waiting would block the shared worker this task needs.</summary>
     private void ThrowIfSharedWorkerThread(string what)
     {
-        if (_worker is not null && _worker.IsCurrentThread)
+        if (_hot.Worker is not null && _hot.Worker.IsCurrentThread)
         {
             throw new InvalidOperationException(
                 $"DriveTask '{Name}': {what}() was called on the shared scheduler worker that runs it, which would wait for itself forever.");
@@ -81,18 +75,18 @@ public sealed partial class DriveTask
         public override long Run(ref long now)
         {
             DriveTask t = Task;
-            t._worker!.Running = t;
+            t._hot.Worker!.Running = t;
             try
             {
                 if (!_started)
                 {
                     _started = true;
-                    t._stats.SetPriority(t._worker!.Granted);
+                    t._hot.Stats.SetPriority(t._hot.Worker!.Granted);
                 }
 
-                if (t._state == (int)DriveTaskState.Running && t.TickOnce(ref t._sharedTick, ref now) && t._state == (int)DriveTaskState.Running)
+                if (t._hot.State == (int)DriveTaskState.Running && t.TickOnce(ref t._hot.SharedTick, ref now) && t._hot.State == (int)DriveTaskState.Running)
                 {
-                    return t._t0 + (t._sharedTick * t._periodNs);
+                    return t._hot.T0 + (t._hot.SharedTick * t._hot.PeriodNs);
                 }
             }
             catch (Exception ex)
@@ -101,31 +95,31 @@ public sealed partial class DriveTask
             }
             finally
             {
-                t._worker!.Running = null;
+                t._hot.Worker!.Running = null;
             }
 
             long result = Finish();
-            now = t._clock.Timestamp;
+            now = t._hot.Clock.Timestamp;
             return result;
         }
 
         public override long Replan()
         {
             DriveTask t = Task;
-            return t._state == (int)DriveTaskState.Running ? t._t0 + (t._sharedTick * t._periodNs) : Finish();
+            return t._hot.State == (int)DriveTaskState.Running ? t._hot.T0 + (t._hot.SharedTick * t._hot.PeriodNs) : Finish();
         }
 
         private long Finish()
         {
             DriveTask t = Task;
-            t._worker!.Running = t;
+            t._hot.Worker!.Running = t;
             try
             {
                 t.DisposeMovement();
             }
             finally
             {
-                t._worker!.Running = null;
+                t._hot.Worker!.Running = null;
                 t.WorkerDone();
             }
 
@@ -139,7 +133,7 @@ public sealed partial class DriveTask
         public override long Run(ref long now)
         {
             long result = Poll();
-            now = Task._clock.Timestamp;
+            now = Task._hot.Clock.Timestamp;
             return result;
         }
 
@@ -160,7 +154,7 @@ public sealed partial class DriveTask
             }
 
             _lastSlot = _plannedSlot;
-            t._worker!.Running = t;
+            t._hot.Worker!.Running = t;
             bool goOn;
             try
             {
@@ -173,7 +167,7 @@ public sealed partial class DriveTask
             }
             finally
             {
-                t._worker!.Running = null;
+                t._hot.Worker!.Running = null;
             }
 
             return goOn ? Replan() : Finish();
@@ -189,7 +183,7 @@ public sealed partial class DriveTask
             }
 
             _plannedSlot = t.NextConditionSlot(_lastSlot);
-            return t._t0 + (_plannedSlot * t._periodNs);
+            return t._hot.T0 + (_plannedSlot * t._hot.PeriodNs);
         }
 
         /// <summary>No live condition: finished once the task is stopping (-1), idle otherwise (0).</summary>
@@ -198,14 +192,14 @@ public sealed partial class DriveTask
         private long Finish()
         {
             DriveTask t = Task;
-            t._worker!.Running = t;
+            t._hot.Worker!.Running = t;
             try
             {
                 t.DisposeConditions();
             }
             finally
             {
-                t._worker!.Running = null;
+                t._hot.Worker!.Running = null;
                 t.WorkerDone();
             }
 

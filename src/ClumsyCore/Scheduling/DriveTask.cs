@@ -51,12 +51,6 @@ public sealed partial class DriveTask
     /// <summary>Guards the state below; never held while user code or a listener runs.</summary>
     private readonly Lock _lock = new();
 
-    /// <summary>The clock the task runs on.</summary>
-    private readonly DriveClock _clock;
-
-    /// <summary>The tick period in nanoseconds.</summary>
-    private readonly long _periodNs;
-
     /// <summary>The pilot to tell about starting, stopping and ending, if any.</summary>
     private readonly IDriveTaskListener? _listener;
 
@@ -99,17 +93,11 @@ public sealed partial class DriveTask
     /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
     private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
 
-    /// <summary>The tick statistics.</summary>
-    private readonly TickRecorder _stats;
-
     /// <summary>The stop conditions, in registration order. Under <see cref="_lock"/>.</summary>
     private readonly List<ConditionEntry> _conditions = [];
 
     /// <summary>Exceptions that came after the one that decided the outcome. Under <see cref="_lock"/>.</summary>
     private readonly List<Exception> _suppressed = [];
-
-    /// <summary>The movement's enumerator.</summary>
-    private IEnumerator<bool>? _movement;
 
     /// <summary>The loop thread.</summary>
     private Thread? _loopThread;
@@ -122,15 +110,6 @@ public sealed partial class DriveTask
 
     /// <summary>The condition thread's clock membership.</summary>
     private ClockParticipant? _conditionParticipant;
-
-    /// <summary>The timestamp of the first deadline.</summary>
-    private long _t0;
-
-    /// <summary>When the last control cycle (movement <c>MoveNext()</c>) completed; <c>t0</c> before the first.</summary>
-    private long _lastCycle;
-
-    /// <summary>The lifecycle state, as an int for volatile access.</summary>
-    private volatile int _state;
 
     /// <summary>Why the task ended. Under <see cref="_lock"/>.</summary>
     private StopReason _reason;
@@ -174,8 +153,8 @@ public sealed partial class DriveTask
                 nameof(options));
         }
 
-        _clock = options.Clock ?? listener?.Clock ?? options.Scheduler?.Clock ?? DriveClock.RealTime;
-        if (options.Scheduler is { } scheduler && !ReferenceEquals(scheduler.Clock, _clock))
+        _hot.Clock = options.Clock ?? listener?.Clock ?? options.Scheduler?.Clock ?? DriveClock.RealTime;
+        if (options.Scheduler is { } scheduler && !ReferenceEquals(scheduler.Clock, _hot.Clock))
         {
             throw new ArgumentException(
                 $"DriveTask '{Name}': the scheduler '{scheduler.Name}' runs on another clock than the task's; give it the vehicle's clock.",
@@ -196,24 +175,24 @@ public sealed partial class DriveTask
                 nameof(options));
         }
 
-        _periodNs = DriveClock.ToNanoseconds(interval);
+        _hot.PeriodNs = DriveClock.ToNanoseconds(interval);
         if (options.Spin is { } spin && (spin < TimeSpan.Zero || spin > interval / 2))
         {
             throw new ArgumentOutOfRangeException(nameof(options), spin, $"DriveTask '{Name}': the spin must be between 0 and half the interval ({(interval / 2).TotalMilliseconds} ms).");
         }
 
-        if (!_clock.IsVirtual && _scheduler is null)
+        if (!_hot.Clock.IsVirtual && _scheduler is null)
         {
-            TimeSpan? chosen = options.Spin ?? (_clock.Spin > TimeSpan.Zero ? _clock.Spin : null);
+            TimeSpan? chosen = options.Spin ?? (_hot.Clock.Spin > TimeSpan.Zero ? _hot.Clock.Spin : null);
             _spinNs = chosen is { } c ? DriveClock.ToNanoseconds(c) : 0;
             _defaultSpinNs = chosen is null ? DriveClock.ToNanoseconds(DefaultSpin(interval)) : 0;
         }
         _logger = options.Logger ?? s_logger;
         _priorityAsked = options.Priority;
-        _interrupt = _clock.CreateSignal();
-        _conditionWake = _clock.CreateSignal();
-        _completed = _clock.CreateSignal();
-        _stats = new TickRecorder(_periodNs, preallocate: !_clock.IsVirtual);
+        _interrupt = _hot.Clock.CreateSignal();
+        _conditionWake = _hot.Clock.CreateSignal();
+        _completed = _hot.Clock.CreateSignal();
+        _hot.Stats = new TickRecorder(_hot.PeriodNs, preallocate: !_hot.Clock.IsVirtual);
     }
 
     /// <summary>Where DriveTasks log when <see cref="DriveTaskOptions.Logger"/> is not given. Default: nothing.</summary>
@@ -246,10 +225,10 @@ public sealed partial class DriveTask
     public string Name { get; }
 
     /// <summary>The clock this task runs on.</summary>
-    public DriveClock Clock => _clock;
+    public DriveClock Clock => _hot.Clock;
 
     /// <summary>The tick period this task runs with (fixed when it starts).</summary>
-    public TimeSpan Interval => DriveClock.ToTimeSpan(_periodNs);
+    public TimeSpan Interval => DriveClock.ToTimeSpan(_hot.PeriodNs);
 
     /// <summary>
     /// How long before each deadline the task's loop stops sleeping and spins (zero on a virtual
@@ -258,10 +237,10 @@ public sealed partial class DriveTask
     public TimeSpan Spin => DriveClock.ToTimeSpan(Volatile.Read(ref _spinNs));
 
     /// <summary>Where the task is in its life.</summary>
-    public DriveTaskState State => (DriveTaskState)_state;
+    public DriveTaskState State => (DriveTaskState)_hot.State;
 
     /// <summary>Whether the task has ended: iterators disposed, <see cref="Wait()"/> returns at once.</summary>
-    public bool IsCompleted => _state == (int)DriveTaskState.Ended;
+    public bool IsCompleted => _hot.State == (int)DriveTaskState.Ended;
 
     /// <summary>Why the task ended, or <see cref="StopReason.None"/> while it runs.</summary>
     public StopReason StopReason
@@ -297,7 +276,7 @@ public sealed partial class DriveTask
     /// </summary>
     public bool stopToken
     {
-        get => _state != (int)DriveTaskState.Running;
+        get => _hot.State != (int)DriveTaskState.Running;
         set
         {
             if (value)
@@ -332,13 +311,13 @@ public sealed partial class DriveTask
     }
 
     /// <summary>A snapshot of the tick statistics, consistent with itself; cheap, safe during the run.</summary>
-    public DriveTaskStatistics Statistics => _stats.Snapshot();
+    public DriveTaskStatistics Statistics => _hot.Stats.Snapshot(Volatile.Read(ref _hot.ZeroTicks));
 
     /// <summary>When the last control cycle completed, on <see cref="Clock"/>; the start time before the first.</summary>
-    public long LastCycleTimestamp => Volatile.Read(ref _lastCycle);
+    public long LastCycleTimestamp => Volatile.Read(ref _hot.LastCycle);
 
     /// <summary>The timestamp of the first deadline.</summary>
-    public long StartTimestamp => _t0;
+    public long StartTimestamp => _hot.T0;
 
     /// <summary>When the stop (of any kind, a normal end included) was decided, on <see cref="Clock"/>; -1 while running.</summary>
     public long StopTimestamp
@@ -366,7 +345,7 @@ public sealed partial class DriveTask
 
     /// <summary>The lateness histogram's non-empty buckets (lower ns, upper ns, count), for plots.</summary>
     /// <returns>A copy of the buckets.</returns>
-    public IReadOnlyList<(long LowerNs, long UpperNs, int Count)> GetLatenessHistogram() => _stats.LatenessBuckets();
+    public IReadOnlyList<(long LowerNs, long UpperNs, int Count)> GetLatenessHistogram() => _hot.Stats.LatenessBuckets(Volatile.Read(ref _hot.ZeroTicks));
 
     /// <summary>
     /// Runs <paramref name="movement"/> to its end on a new thread and blocks until it has ended.
@@ -450,7 +429,7 @@ public sealed partial class DriveTask
     {
         ThrowIfOwnThread(nameof(Wait));
         ThrowIfSharedWorkerThread(nameof(Wait));
-        _clock.Wait(_completed);
+        _hot.Clock.Wait(_completed);
         _loopThread?.Join();
         Thread? conditionThread;
         lock (_lock)
@@ -485,7 +464,7 @@ public sealed partial class DriveTask
             return;
         }
 
-        long share = Math.Max(1, _defaultSpinNs * 1_000_000 / _periodNs);
+        long share = Math.Max(1, _defaultSpinNs * 1_000_000 / _hot.PeriodNs);
         long current = Volatile.Read(ref s_defaultSpinPpm);
         while (current + share <= DefaultSpinBudgetPpm)
         {
@@ -536,9 +515,9 @@ public sealed partial class DriveTask
                 $"DriveTask '{Name}': this movement's enumerator is already being run by '{other}'. Hand each DriveTask its own sequence (call the movement's method again).");
         }
 
-        _movement = enumerator;
-        _t0 = _clock.Timestamp;
-        _lastCycle = _t0;
+        _hot.Movement = enumerator;
+        _hot.T0 = _hot.Clock.Timestamp;
+        _hot.LastCycle = _hot.T0;
         _pendingWorkers = 1;
         DriveTaskScheduler.Worker? worker = null;
         try
@@ -549,7 +528,7 @@ public sealed partial class DriveTask
         catch
         {
             s_running.TryRemove(enumerator, out _);
-            _state = (int)DriveTaskState.Ended;
+            _hot.State = (int)DriveTaskState.Ended;
             enumerator.Dispose();
             throw;
         }
@@ -564,7 +543,7 @@ public sealed partial class DriveTask
             }
 
             TakeDefaultSpin();
-            _loopParticipant = _clock.AddParticipant(Name);
+            _loopParticipant = _hot.Clock.AddParticipant(Name);
             _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
             {
                 IsBackground = true,
@@ -579,7 +558,7 @@ public sealed partial class DriveTask
             _loopParticipant?.Leave();
             _loopThread = null;
             s_running.TryRemove(enumerator, out _);
-            _state = (int)DriveTaskState.Ended;
+            _hot.State = (int)DriveTaskState.Ended;
             DriveTaskTelemetry.TaskEnded(StopReason.Faulted);
             try
             {
@@ -609,7 +588,7 @@ public sealed partial class DriveTask
         bool late;
         lock (_lock)
         {
-            late = _state != (int)DriveTaskState.Running;
+            late = _hot.State != (int)DriveTaskState.Running;
             if (late)
             {
                 if (error is not null)
@@ -619,8 +598,8 @@ public sealed partial class DriveTask
             }
             else
             {
-                _state = (int)DriveTaskState.Stopping;
-                _stopTimestamp = _clock.Timestamp;
+                _hot.State = (int)DriveTaskState.Stopping;
+                _stopTimestamp = _hot.Clock.Timestamp;
                 _reason = reason;
                 _stoppedReason = stoppedReason;
                 _error = error is null ? null : ExceptionDispatchInfo.Capture(error);
@@ -741,10 +720,10 @@ public sealed partial class DriveTask
     private void Finish()
     {
         ReturnDefaultSpin();
-        _worker?.Forget(this);
-        if (_movement is not null)
+        _hot.Worker?.Forget(this);
+        if (_hot.Movement is not null)
         {
-            s_running.TryRemove(_movement, out _);
+            s_running.TryRemove(_hot.Movement, out _);
         }
 
         if (_listener is not null)
@@ -764,14 +743,14 @@ public sealed partial class DriveTask
         string detail;
         lock (_lock)
         {
-            _state = (int)DriveTaskState.Ended;
+            _hot.State = (int)DriveTaskState.Ended;
             reason = _reason;
             code = _stoppedReason;
             detail = _detail;
         }
 
         DriveTaskTelemetry.TaskEnded(reason);
-        long ticks = _stats.Ticks; // not a whole snapshot (its percentiles walk both histograms), for one number
+        long ticks = _hot.Stats.Ticks + Volatile.Read(ref _hot.ZeroTicks); // not a whole snapshot (its percentiles walk both histograms), for one number
         DriveTaskTelemetry.Ended(_logger, Name, reason, code, ticks, detail);
         _completed.Set();
         try

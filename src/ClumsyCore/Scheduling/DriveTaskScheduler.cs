@@ -457,28 +457,98 @@ public sealed class DriveTaskScheduler : IDisposable
                     now = clock.Timestamp;
                 }
 
+                // The works that come back with the same next deadline as the first one (ticks in phase:
+                // the common case) stay in this bucket, in their order, and the bucket is filed again
+                // under that deadline: no entry moves, only its version is updated in place.
                 Entry[] items = bucket.Items;
                 int count = bucket.Count;
                 bool ran = false;
+                int kept = 0;
+                long keptDeadline = Work.Finished;
                 for (int i = 0; i < count; i++)
                 {
-                    Entry e = items[i];
+                    ref Entry e = ref items[i];
                     Work w = e.Work;
-                    if (!w.IsFinished && w.Version == e.Version)
+                    if (w.IsFinished || w.Version != e.Version)
                     {
-                        Reschedule(w, w.Run(ref now));
-                        ran = true;
+                        continue;
+                    }
+
+                    ran = true;
+                    long result = w.Run(ref now);
+                    if (result == Work.Finished)
+                    {
+                        w.IsFinished = true;
+                        continue;
+                    }
+
+                    long version = ++w.Version;
+                    if (result == Work.Idle)
+                    {
+                        continue;
+                    }
+
+                    if (kept == 0 && keptDeadline == Work.Finished)
+                    {
+                        keptDeadline = result;
+                    }
+
+                    if (result != keptDeadline)
+                    {
+                        Schedule(w, result);
+                    }
+                    else if (kept == i)
+                    {
+                        e.Version = version;
+                        kept++;
+                    }
+                    else
+                    {
+                        items[kept++] = new Entry(w, version, e.SortKey);
                     }
                 }
 
-                bucket.Clear();
-                _spareBuckets.Push(bucket);
+                if (kept > 0)
+                {
+                    bucket.Truncate(kept);
+                    Refile(bucket, keptDeadline);
+                }
+                else
+                {
+                    bucket.Clear();
+                    _spareBuckets.Push(bucket);
+                }
+
                 if (!ran)
                 {
                     // Only stale entries: nothing read the clock since the last reading.
                     now = clock.Timestamp;
                 }
             }
+        }
+
+        /// <summary>
+        /// Files a bucket that was just run (its entries still in order) under its entries' next
+        /// deadline, or appends them to the bucket already filed there.
+        /// </summary>
+        private void Refile(Bucket bucket, long deadline)
+        {
+            if (_buckets.TryGetValue(deadline, out Bucket? existing))
+            {
+                Entry[] items = bucket.Items;
+                for (int i = 0; i < bucket.Count; i++)
+                {
+                    existing.Add(items[i]);
+                }
+
+                bucket.Clear();
+                _spareBuckets.Push(bucket);
+                return;
+            }
+
+            bucket.Deadline = deadline;
+            _buckets.Add(deadline, bucket);
+            _deadlines.Enqueue(bucket, deadline);
         }
 
         /// <summary>The earliest deadline on the agenda, or <see cref="long.MaxValue"/>.</summary>
@@ -520,7 +590,17 @@ public sealed class DriveTaskScheduler : IDisposable
         }
 
         /// <summary>An agenda entry: the work and the version it was scheduled at (older ones are stale).</summary>
-        private readonly record struct Entry(Work Work, long Version, long SortKey);
+        private struct Entry(Work work, long version, long sortKey)
+        {
+            /// <summary>The work.</summary>
+            public readonly Work Work = work;
+
+            /// <summary>The work's version when it was filed; a different one now makes the entry stale.</summary>
+            public long Version = version;
+
+            /// <summary>The work's order within one instant.</summary>
+            public readonly long SortKey = sortKey;
+        }
 
         /// <summary>The work due at one deadline.</summary>
         private sealed class Bucket
@@ -568,6 +648,13 @@ public sealed class DriveTaskScheduler : IDisposable
                 Array.Sort(Items, 0, Count, s_byTask);
                 _unsorted = false;
                 return true;
+            }
+
+            /// <summary>Keeps the first <paramref name="count"/> entries (which stay in order).</summary>
+            public void Truncate(int count)
+            {
+                Array.Clear(Items, count, Count - count);
+                Count = count;
             }
 
             public void Clear()

@@ -147,32 +147,34 @@ internal struct LatencyHistogram
     }
 
     /// <summary>Summarises the samples so far.</summary>
-    public readonly LatencySummary Summarize()
+    /// <param name="zeros">Samples of 0 counted outside the histogram (see <see cref="TickRecorder"/>), added to it.</param>
+    public readonly LatencySummary Summarize(long zeros = 0)
     {
-        long n = Volatile.Read(in _count);
+        long counted = Volatile.Read(in _count);
+        long n = counted + zeros;
         if (n == 0)
         {
             return default;
         }
 
-        long min = Volatile.Read(in _min);
-        long max = Volatile.Read(in _max);
+        long min = zeros > 0 ? 0 : Volatile.Read(in _min);
+        long max = counted == 0 ? 0 : Volatile.Read(in _max);
         double mean = Volatile.Read(in _sum) / n;
-        return new LatencySummary(n, min, mean, Percentile(0.50, n, min, max), Percentile(0.99, n, min, max), Percentile(0.999, n, min, max), max);
+        return new LatencySummary(n, min, mean, Percentile(0.50, n, min, max, zeros), Percentile(0.99, n, min, max, zeros), Percentile(0.999, n, min, max, zeros), max);
     }
 
     /// <summary>The value below which a fraction <paramref name="q"/> of samples lie (bucket midpoint, clamped to min/max).</summary>
     public readonly long Percentile(double q)
     {
         long n = Volatile.Read(in _count);
-        return n == 0 ? 0 : Percentile(q, n, Volatile.Read(in _min), Volatile.Read(in _max));
+        return n == 0 ? 0 : Percentile(q, n, Volatile.Read(in _min), Volatile.Read(in _max), 0);
     }
 
-    /// <summary>The percentile among the first <paramref name="n"/> samples (a writer may be adding more).</summary>
-    private readonly long Percentile(double q, long n, long min, long max)
+    /// <summary>The percentile among the first <paramref name="n"/> samples (a writer may be adding more), <paramref name="zeros"/> of them 0 and not in the buckets.</summary>
+    private readonly long Percentile(double q, long n, long min, long max, long zeros)
     {
         long rank = Math.Max(1, (long)Math.Ceiling(q * n));
-        long seen = 0;
+        long seen = zeros;
         int[]? large = Volatile.Read(in _large);
         for (int i = 0; i < BucketCount; i++)
         {
@@ -189,13 +191,14 @@ internal struct LatencyHistogram
     }
 
     /// <summary>Copies the non-empty buckets as (lower bound ns, upper bound ns, count), for plots.</summary>
-    public readonly List<(long Lower, long Upper, int Count)> Buckets()
+    /// <param name="zeros">Samples of 0 counted outside the histogram, added to its first bucket.</param>
+    public readonly List<(long Lower, long Upper, int Count)> Buckets(long zeros = 0)
     {
         var list = new List<(long, long, int)>();
         int[]? large = Volatile.Read(in _large);
         for (int i = 0; i < BucketCount; i++)
         {
-            int c = CountAt(i, large);
+            int c = CountAt(i, large) + (i == 0 ? (int)Math.Min(zeros, int.MaxValue - CountAt(0, large)) : 0);
             if (c != 0)
             {
                 (long lo, long hi) = BoundsOf(i);
@@ -268,9 +271,9 @@ internal struct LatencyHistogram
 internal sealed class TickRecorder
 {
     // Laid out in this order on purpose: what every tick writes (the tick count, then the lateness
-    // counters and their first buckets) comes first, in the object's first cache line.
+    // counters and their first buckets) comes first.
 
-    /// <summary>Ticks so far.</summary>
+    /// <summary>Ticks recorded here so far (not counting the zero ticks the task counts itself).</summary>
     private long _ticks;
 
     /// <summary>Lateness of every tick but the first (a mutable struct: never copy it).</summary>
@@ -338,20 +341,30 @@ internal sealed class TickRecorder
     /// <summary>Records the priority the thread running the movement obtained.</summary>
     public void SetPriority(GrantedPriority priority) => _priority = priority;
 
-    /// <summary>Ticks so far.</summary>
+    /// <summary>Ticks recorded here so far (add the task's zero ticks for the total).</summary>
     public long Ticks => Volatile.Read(ref _ticks);
 
-    public DriveTaskStatistics Snapshot() => new(
-        Volatile.Read(ref _ticks),
-        Volatile.Read(ref _overruns),
-        Volatile.Read(ref _missed),
-        _lateness.Summarize(),
-        _duration.Summarize(),
-        DriveClock.ToTimeSpan(Volatile.Read(ref _startLatency)),
-        DriveClock.ToTimeSpan(_periodNs),
-        _priority,
-        Interlocked.Read(ref _conditionPolls));
+    /// <summary>The statistics so far.</summary>
+    /// <param name="zeroTicks">
+    /// Ticks after the first whose lateness and MoveNext duration were both 0 (or negative), which
+    /// the task counts itself instead of recording them here (a tick on a virtual clock then touches
+    /// none of the recorder's memory): added to the tick count and to both histograms as samples of 0.
+    /// </param>
+    public DriveTaskStatistics Snapshot(long zeroTicks = 0)
+    {
+        long zeros = zeroTicks;
+        return new(
+            Volatile.Read(ref _ticks) + zeros,
+            Volatile.Read(ref _overruns),
+            Volatile.Read(ref _missed),
+            _lateness.Summarize(zeros),
+            _duration.Summarize(zeros),
+            DriveClock.ToTimeSpan(Volatile.Read(ref _startLatency)),
+            DriveClock.ToTimeSpan(_periodNs),
+            _priority,
+            Interlocked.Read(ref _conditionPolls));
+    }
 
-    /// <summary>Copies the lateness histogram's buckets.</summary>
-    public List<(long Lower, long Upper, int Count)> LatenessBuckets() => _lateness.Buckets();
+    /// <summary>Copies the lateness histogram's buckets, with <paramref name="zeroTicks"/> more samples of 0 (see <see cref="Snapshot"/>).</summary>
+    public List<(long Lower, long Upper, int Count)> LatenessBuckets(long zeroTicks = 0) => _lateness.Buckets(zeroTicks);
 }

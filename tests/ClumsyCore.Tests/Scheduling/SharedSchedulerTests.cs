@@ -273,6 +273,46 @@ public sealed class SharedSchedulerTests
     }
 
     [Fact]
+    public void MixedPeriods_TicksThatShareAnInstantRunThereInTaskOrder_EachOnItsOwnSlot()
+    {
+        // Periods 20/30/20/50/30 ms share some instants (60, 100, 120 ms ...) and not others, and two
+        // tasks end early: the worker keeps a bucket whose works come back in phase and merges it
+        // into the one already filed at their next deadline; neither may lose, repeat or reorder a tick.
+        double[] periods = [20, 30, 20, 50, 30];
+        int[] ticks = [12, 9, 5, 6, 3];
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock);
+        var log = new List<(long At, int Task)>();
+        var tasks = new DriveTask[periods.Length];
+        for (int i = 0; i < periods.Length; i++)
+        {
+            int idx = i;
+            IEnumerable<bool> M()
+            {
+                for (int k = 0; k < ticks[idx]; k++)
+                {
+                    log.Add((vt.Clock.Timestamp, idx)); // the one worker thread: no lock needed
+                    yield return true;
+                }
+            }
+
+            tasks[i] = DriveTask.WaitDriveTaskBegin(M(), Shared(vt, s, periods[i]));
+        }
+
+        Assert.All(tasks, t => Assert.Equal(0, t.Wait()));
+
+        for (int i = 0; i < periods.Length; i++)
+        {
+            long[] expected = Enumerable.Range(0, ticks[i]).Select(k => VirtualTime.Ms((long)(k * periods[i]))).ToArray();
+            Assert.Equal(expected, log.Where(e => e.Task == i).Select(e => e.At).ToArray());
+            Assert.Equal(ticks[i] + 1, tasks[i].Statistics.Ticks); // and the MoveNext that ended it
+        }
+
+        Assert.Equal(log.OrderBy(e => e.At).ThenBy(e => e.Task).ToArray(), log.ToArray());
+        Assert.Contains(log, e => e.At == VirtualTime.Ms(60) && e.Task == 1); // an instant shared by 20 and 30 ms tasks
+    }
+
+    [Fact]
     public void Dispose_StopsRunningTasks()
     {
         using var vt = new VirtualTime();

@@ -63,6 +63,63 @@ public sealed class TickStatisticsTests
     }
 
     [Fact]
+    public void Recorder_ZeroTicksCountedByTheTask_AreAddedToTicksAndBothHistogramsAsZeros()
+    {
+        var r = new TickRecorder(1_000_000, preallocate: false);
+        r.RecordTick(0, 500, 40); // the start: its lateness is the start latency
+        for (long k = 1; k <= 9; k++)
+        {
+            r.RecordTick(k, 1_000, 100);
+        }
+
+        DriveTaskStatistics s = r.Snapshot(zeroTicks: 90);
+
+        Assert.Equal(100, s.Ticks);
+        Assert.Equal(99, s.Lateness.Count);
+        Assert.Equal(0, s.Lateness.MinNs);
+        Assert.Equal(0, s.Lateness.P50Ns);
+        Assert.InRange(s.Lateness.P99Ns, 970, 1_030);
+        Assert.Equal(1_000, s.Lateness.MaxNs);
+        Assert.Equal(9_000.0 / 99, s.Lateness.MeanNs, 6);
+        Assert.Equal(100, s.MoveNextDuration.Count);
+        Assert.Equal(0, s.MoveNextDuration.MinNs);
+        Assert.Equal(100, s.MoveNextDuration.MaxNs);
+        Assert.Equal(TimeSpan.FromTicks(5), s.StartLatency);
+        List<(long Lower, long Upper, int Count)> buckets = r.LatenessBuckets(zeroTicks: 90);
+        Assert.Equal((0L, 0L, 90), buckets[0]);
+        Assert.Equal(99, buckets.Sum(b => b.Count));
+
+        // Only zeros: the summary is all zeros, not the empty histogram's defaults.
+        var zerosOnly = new TickRecorder(1_000_000, preallocate: false);
+        zerosOnly.RecordTick(0, 0, 0);
+        Assert.Equal(new LatencySummary(7, 0, 0, 0, 0, 0, 0), zerosOnly.Snapshot(zeroTicks: 7).Lateness);
+    }
+
+    [Fact]
+    public void VirtualTask_EveryTickAfterTheFirstIsAZeroTick_AndTheStatisticsStillCountThemAll()
+    {
+        var clock = DriveClock.CreateVirtual();
+        using IDisposable _ = clock.Participate("test");
+        IEnumerable<bool> M()
+        {
+            for (int k = 0; k < 49; k++)
+            {
+                yield return true;
+            }
+        }
+
+        var task = DriveTask.WaitDriveTaskBegin(M(), new DriveTaskOptions { Clock = clock, Interval = TimeSpan.FromMilliseconds(10) });
+        Assert.Equal(0, task.Wait());
+
+        DriveTaskStatistics s = task.Statistics;
+        Assert.Equal(50, s.Ticks);
+        Assert.Equal(49, s.Lateness.Count);
+        Assert.Equal(0, s.Lateness.MaxNs);
+        Assert.Equal(50, s.MoveNextDuration.Count);
+        Assert.Equal([(0L, 0L, 49)], task.GetLatenessHistogram());
+    }
+
+    [Fact]
     public void Recorder_ReadWhileWritten_SeesGrowingCountsAndNoTornSummary()
     {
         var r = new TickRecorder(1_000_000, preallocate: false);
