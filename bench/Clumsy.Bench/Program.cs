@@ -2,6 +2,11 @@ using System.Diagnostics;
 using Clumsy.Bench;
 
 // The DriveTask engine benchmark suite (issue 5): see BenchOptions.Usage.
+if (args.Length > 0 && args[0] == ScaleBench.ChildFlag)
+{
+    return ScaleBench.RunVirtualChild(args);
+}
+
 BenchOptions? o = BenchOptions.Parse(args);
 if (o is null)
 {

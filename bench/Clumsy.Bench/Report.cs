@@ -249,7 +249,10 @@ internal static class Report
             foreach (VirtualScaleResult v in vs.OrderBy(x => Rank(x.Design)))
             {
                 bool counts = VirtualCounts(v.Design);
-                string what = v.Failure is not null ? $"failed: {v.Failure}" : Fmt.Inv($"{v.VirtualSeconds:F2} s virtual in {v.WallSeconds:F2} s wall = {Fmt.Ratio(v.Speedup)}{(v.TimedOut ? " (cut off at the time limit)" : string.Empty)}; with the {v.StartSeconds:F2} s start-up: {Fmt.Ratio(v.SpeedupWithStart)}; {v.ThreadsDuring} threads");
+                string rounds = v.RunSpeedups is { Count: > 0 } sp
+                    ? $" (median of {sp.Count} rounds in a fresh process after {v.WarmUps} warm-up rounds: {string.Join(" / ", sp.Select(Fmt.Ratio))})"
+                    : string.Empty;
+                string what = v.Failure is not null ? $"failed: {v.Failure}" : Fmt.Inv($"{v.VirtualSeconds:F2} s virtual in {v.WallSeconds:F3} s wall = {Fmt.Ratio(v.Speedup)}{rounds}{(v.TimedOut ? " (cut off at the time limit)" : string.Empty)}; with the {v.StartSeconds:F2} s start-up: {Fmt.Ratio(v.SpeedupWithStart)}; {v.ThreadsDuring} threads");
                 L($"| 10,000 virtual-time tasks ≥ 100× faster than real time{Design(v.Design, counts)} | {what} | {RowVerdict(v.Failure is null && v.Speedup >= 100, counts)} |");
             }
         }
@@ -456,13 +459,15 @@ internal static class Report
         {
             VirtualScaleResult v0 = vs[0];
             L($"{Fmt.N(v0.Tasks)} DriveTasks on ONE shared virtual clock, each {v0.TicksPerTask} no-op ticks at 20 ms ({Fmt.F((v0.TicksPerTask - 1) * 0.02, 2)} s of virtual time). The main thread takes part in the clock while it starts them, so virtual time stands still until all are there; the wall time runs from then to the last task's end (cut off after {Fmt.F(o.VirtualScaleLimit.TotalSeconds, 0)} s, then the tasks are stopped). Speedup = virtual time elapsed / wall time. Working set and threads are sampled 0.2 s into the run (or at its end, if sooner). " +
-              "Dedicated threads: each task's thread takes part in the clock. Shared scheduler: one `DriveTaskScheduler` with 1 worker on the same `VirtualClock`, created while the main thread takes part; its worker is the clock's only other participant and runs all the tasks' ticks.");
+              "Dedicated threads: each task's thread takes part in the clock; one round, in this process. Shared scheduler: one `DriveTaskScheduler` with 1 worker on the same `VirtualClock`, created while the main thread takes part; its worker is the clock's only other participant and runs all the tasks' ticks. " +
+              "It runs in a fresh process of this program (as a simulator would: here, by the time this section runs, the JIT has compiled the tick loop with profile-guided guesses for the real-time clock and the latency benchmarks' movements, which miss on a virtual clock and a no-op movement), with warm-up rounds for tiered compilation before the measured rounds; the row is the median measured round, the note lists every measured round's speedup.");
             L();
             L("| tasks | design | started | ticks run | virtual s | wall s | speedup | start-up s | speedup incl. start-up | working set MB | threads | note |");
             L("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
             foreach (VirtualScaleResult v in vs)
             {
-                string note = v.Failure ?? (v.TimedOut ? "cut off at the wall-time limit: speedup from the virtual time reached" : string.Empty);
+                string note = v.Failure ?? (v.TimedOut ? "cut off at the wall-time limit: speedup from the virtual time reached"
+                    : v.RunSpeedups is { Count: > 0 } sp ? $"median of {sp.Count} measured rounds in a fresh process ({string.Join(" / ", sp.Select(Fmt.Ratio))}) after {v.WarmUps} warm-up rounds" : string.Empty);
                 L($"| {Fmt.N(v.Tasks)} | {v.Design.Label} | {Fmt.N(v.Started)} | {Fmt.N(v.TicksRun)} | {Fmt.F(v.VirtualSeconds, 2)} | {Fmt.F(v.WallSeconds, 2)} | **{Fmt.Ratio(v.Speedup)}** | {Fmt.F(v.StartSeconds, 2)} | {Fmt.Ratio(v.SpeedupWithStart)} | {Fmt.Mb(v.WorkingSetDuring)} | {v.ThreadsDuring} | {note} |");
             }
 

@@ -1,4 +1,5 @@
 using System.Diagnostics;
+using System.Text.Json;
 using ClumsyCore;
 
 namespace Clumsy.Bench;
@@ -66,7 +67,9 @@ internal sealed record VirtualScaleResult(
     double StartSeconds,
     long TicksRun,
     long WorkingSetDuring,
-    int ThreadsDuring)
+    int ThreadsDuring,
+    int WarmUps = 0,
+    IReadOnlyList<double>? RunSpeedups = null)
 {
     public double Speedup => WallSeconds <= 0 ? double.NaN : VirtualSeconds / WallSeconds;
 
@@ -95,12 +98,10 @@ internal static class ScaleBench
         }
 
         var virt = new List<VirtualScaleResult>();
-        foreach (ScaleDesign design in new[] { ScaleDesign.Dedicated, ScaleDesign.Shared(1) })
-        {
-            virt.Add(RunVirtual(10_000, o.VirtualScaleTicks, o.VirtualScaleLimit, design));
-            GC.Collect();
-            Thread.Sleep(300);
-        }
+        virt.Add(RunVirtual(10_000, o.VirtualScaleTicks, o.VirtualScaleLimit, ScaleDesign.Dedicated));
+        GC.Collect();
+        Thread.Sleep(300);
+        virt.Add(RunVirtualInFreshProcess(o));
 
         return (real, virt);
     }
@@ -329,6 +330,97 @@ internal static class ScaleBench
             ? $"FAILED: {failure}"
             : Fmt.Inv($"{(timedOut ? "CUT OFF at the time limit" : "finished")}: {virtualSeconds:F2} s virtual in {r.WallSeconds:F2} s wall = {r.Speedup:F1}× real time (start-up of the tasks {r.StartSeconds:F2} s more), {threads} threads"));
         return r;
+    }
+
+    /// <summary>The hidden command line of the fresh process that runs the shared-scheduler virtual scale.</summary>
+    public const string ChildFlag = "--virtual-scale-child";
+
+    /// <summary>Marks the child's result line (JSON) in its output.</summary>
+    private const string ChildResultPrefix = "VIRTUAL-SCALE-RESULT ";
+
+    /// <summary>
+    /// The shared-scheduler virtual scale in a fresh process, as a simulator runs it: by the time this
+    /// section runs, this process's JIT has compiled the tick loop for the real-time clock and the
+    /// latency benchmarks' movements (its profile-guided guesses then miss the virtual clock and the
+    /// no-op movement), which is not what a simulation process sees. The child runs warm-up rounds
+    /// (tiered compilation promotes the loop in the first ones), then measured ones; the result is the
+    /// median measured round, with every round's speedup.
+    /// </summary>
+    private static VirtualScaleResult RunVirtualInFreshProcess(BenchOptions o)
+    {
+        ScaleDesign design = ScaleDesign.Shared(1);
+        (int warmUps, int runs) = o.Quick ? (1, 1) : (3, 3);
+        Console.WriteLine($"[scale 10,000 × 20 ms virtual time, {design.Label}] in a fresh process: {warmUps} warm-up and {runs} measured rounds");
+        string self = Environment.ProcessPath ?? throw new InvalidOperationException("the path of this process is unknown");
+        var psi = new ProcessStartInfo(self) { RedirectStandardOutput = true, UseShellExecute = false };
+        if (Path.GetFileNameWithoutExtension(self) == "dotnet")
+        {
+            psi.ArgumentList.Add(typeof(ScaleBench).Assembly.Location);
+        }
+
+        foreach (string a in new[] { ChildFlag, $"{o.VirtualScaleTicks}", $"{warmUps}", $"{runs}", Fmt.Inv($"{o.VirtualScaleLimit.TotalSeconds}") })
+        {
+            psi.ArgumentList.Add(a);
+        }
+
+        string? json = null;
+        using (Process child = Process.Start(psi) ?? throw new InvalidOperationException($"could not start {self}"))
+        {
+            while (child.StandardOutput.ReadLine() is { } line)
+            {
+                if (line.StartsWith(ChildResultPrefix, StringComparison.Ordinal))
+                {
+                    json = line[ChildResultPrefix.Length..];
+                }
+                else
+                {
+                    Console.WriteLine($"  {line}");
+                }
+            }
+
+            child.WaitForExit();
+            if (json is null)
+            {
+                return new VirtualScaleResult(design, 10_000, 0, o.VirtualScaleTicks, $"the measuring process exited with code {child.ExitCode} without a result", false, 0, 0, 0, 0, 0, 0);
+            }
+        }
+
+        return JsonSerializer.Deserialize<VirtualScaleResult>(json) ?? throw new InvalidOperationException("the measuring process's result was empty");
+    }
+
+    /// <summary>The fresh process's side of <see cref="RunVirtualInFreshProcess"/>: <c>--virtual-scale-child TICKS WARMUPS RUNS LIMIT_S</c>.</summary>
+    public static int RunVirtualChild(string[] args)
+    {
+        if (args.Length != 5 || !int.TryParse(args[1], out int ticks) || !int.TryParse(args[2], out int warmUps) || !int.TryParse(args[3], out int runs)
+            || !double.TryParse(args[4], System.Globalization.CultureInfo.InvariantCulture, out double limitS) || ticks < 2 || warmUps < 0 || runs < 1 || limitS <= 0)
+        {
+            Console.Error.WriteLine($"usage: {ChildFlag} TICKS(>=2) WARMUPS(>=0) RUNS(>=1) LIMIT_SECONDS(>0)");
+            return 2;
+        }
+
+        var measured = new List<VirtualScaleResult>();
+        for (int i = 0; i < warmUps + runs; i++)
+        {
+            Console.Write(i < warmUps ? $"warm-up {i + 1}/{warmUps}: " : $"measured {i - warmUps + 1}/{runs}: ");
+            VirtualScaleResult r = RunVirtual(10_000, ticks, TimeSpan.FromSeconds(limitS), ScaleDesign.Shared(1));
+            if (r.Failure is not null)
+            {
+                Console.WriteLine(ChildResultPrefix + JsonSerializer.Serialize(r));
+                return 1;
+            }
+
+            if (i >= warmUps)
+            {
+                measured.Add(r);
+            }
+
+            GC.Collect();
+            Thread.Sleep(200);
+        }
+
+        VirtualScaleResult median = measured.OrderBy(r => r.Speedup).ElementAt(measured.Count / 2);
+        Console.WriteLine(ChildResultPrefix + JsonSerializer.Serialize(median with { WarmUps = warmUps, RunSpeedups = measured.Select(r => r.Speedup).ToArray() }));
+        return 0;
     }
 
     private static void SleepUntil(long ts)
