@@ -73,7 +73,9 @@ public sealed class DriveTaskScheduler : IDisposable
     /// deadline. For a fleet of tasks started at different moments, a tolerance of a few hundred
     /// microseconds turns thousands of separate wake-ups a second into a few, which is most of the
     /// CPU a large fleet costs; every tick is then up to <paramref name="tolerance"/> late (still on
-    /// its own slot, no drift). Stops are never delayed by it (the worker winds a stopped task up at
+    /// its own slot, no drift, never early). The worker files deadlines in windows of half the
+    /// tolerance and wakes at the earliest window's first deadline + the tolerance, by when that whole
+    /// window has come; a wake-up runs its ticks in deadline order. Stops are never delayed by it (the worker winds a stopped task up at
     /// once); a condition added to a running task is first polled on its next slot, up to the
     /// tolerance late like every tick. A task whose interval is not longer than the tolerance is
     /// refused when it starts.
@@ -223,6 +225,14 @@ public sealed class DriveTaskScheduler : IDisposable
         /// <summary>How late, in nanoseconds, the worker may wake to run several deadlines in one go.</summary>
         private readonly long _toleranceNs;
 
+        /// <summary>
+        /// How wide a bucket's window of deadlines is: 1 ns without a tolerance (a bucket per
+        /// deadline, as a simulation's tasks started at one instant share them); half the tolerance
+        /// with one, so that the ticks of a real-time fleet, whose deadlines all differ, share a few
+        /// buckets per wake-up instead of costing a heap and a dictionary operation each.
+        /// </summary>
+        private readonly long _windowNs;
+
         /// <summary>Whether the worker should end once its tasks have ended.</summary>
         private bool _shuttingDown;
 
@@ -231,6 +241,7 @@ public sealed class DriveTaskScheduler : IDisposable
             _owner = owner;
             _asked = priority;
             _toleranceNs = toleranceNs;
+            _windowNs = Math.Max(1, toleranceNs / 2);
             _wake = owner.Clock.CreateSignal();
             _exited = owner.Clock.CreateSignal();
             _thread = owner.Clock.StartThread(name, Main);
@@ -392,16 +403,14 @@ public sealed class DriveTaskScheduler : IDisposable
                     }
                 }
 
-                long next = NextDeadline();
+                long next = NextWake();
                 if (next == long.MaxValue)
                 {
                     clock.Wait(_wake);
                 }
                 else
                 {
-                    // With a tolerance, sleep a little past the earliest deadline so that the ticks due
-                    // in between run in the same wake-up (each at most the tolerance late).
-                    clock.WaitUntil(_toleranceNs == 0 || next > long.MaxValue - _toleranceNs ? next : next + _toleranceNs, _wake);
+                    clock.WaitUntil(next, _wake);
                 }
             }
         }
@@ -439,14 +448,16 @@ public sealed class DriveTaskScheduler : IDisposable
             urgent.Clear();
         }
 
-        /// <summary>Runs every bucket whose deadline has come, each in (task, order) order.</summary>
+        /// <summary>
+        /// Runs every bucket whose deadlines have all come, each in (deadline, task, order) order.
+        /// </summary>
         private void RunDue(DriveClock clock)
         {
             long now = clock.Timestamp;
-            while (_deadlines.TryPeek(out Bucket? bucket, out long deadline) && deadline <= now)
+            while (_deadlines.TryPeek(out Bucket? bucket, out long window) && bucket.MaxDeadline <= now)
             {
                 _deadlines.Dequeue();
-                _buckets.Remove(deadline);
+                _buckets.Remove(window);
                 if (ReferenceEquals(_lastBucket, bucket))
                 {
                     _lastBucket = null;
@@ -457,14 +468,15 @@ public sealed class DriveTaskScheduler : IDisposable
                     now = clock.Timestamp;
                 }
 
-                // The works that come back with the same next deadline as the first one (ticks in phase:
-                // the common case) stay in this bucket, in their order, and the bucket is filed again
-                // under that deadline: no entry moves, only its version is updated in place.
+                // The works whose next deadline falls in the same window as the first one's (ticks in
+                // phase: the common case) stay in this bucket, and the bucket is filed again under that
+                // window: no entry moves, only its version and deadline are updated in place.
                 Entry[] items = bucket.Items;
                 int count = bucket.Count;
                 bool ran = false;
                 int kept = 0;
-                long keptDeadline = Work.Finished;
+                long keptWindow = 0, min = 0, max = 0, lastDeadline = 0, lastKey = 0;
+                bool unsorted = false;
                 for (int i = 0; i < count; i++)
                 {
                     ref Entry e = ref items[i];
@@ -488,30 +500,42 @@ public sealed class DriveTaskScheduler : IDisposable
                         continue;
                     }
 
-                    if (kept == 0 && keptDeadline == Work.Finished)
+                    long resultWindow = WindowOf(result);
+                    if (kept == 0)
                     {
-                        keptDeadline = result;
+                        keptWindow = resultWindow;
+                        min = max = result;
                     }
-
-                    if (result != keptDeadline)
+                    else if (resultWindow != keptWindow)
                     {
                         Schedule(w, result);
-                    }
-                    else if (kept == i)
-                    {
-                        e.Version = version;
-                        kept++;
+                        continue;
                     }
                     else
                     {
-                        items[kept++] = new Entry(w, version, e.SortKey);
+                        min = Math.Min(min, result);
+                        max = Math.Max(max, result);
+                        unsorted |= result < lastDeadline || (result == lastDeadline && e.SortKey < lastKey);
                     }
+
+                    (lastDeadline, lastKey) = (result, e.SortKey);
+                    if (kept == i)
+                    {
+                        e.Version = version;
+                        e.Deadline = result;
+                    }
+                    else
+                    {
+                        items[kept] = new Entry(w, version, e.SortKey, result);
+                    }
+
+                    kept++;
                 }
 
                 if (kept > 0)
                 {
-                    bucket.Truncate(kept);
-                    Refile(bucket, keptDeadline);
+                    bucket.Truncate(kept, min, max, unsorted);
+                    Refile(bucket, keptWindow);
                 }
                 else
                 {
@@ -528,12 +552,12 @@ public sealed class DriveTaskScheduler : IDisposable
         }
 
         /// <summary>
-        /// Files a bucket that was just run (its entries still in order) under its entries' next
-        /// deadline, or appends them to the bucket already filed there.
+        /// Files a bucket that was just run under its entries' next window, or appends them to the
+        /// bucket already filed there.
         /// </summary>
-        private void Refile(Bucket bucket, long deadline)
+        private void Refile(Bucket bucket, long window)
         {
-            if (_buckets.TryGetValue(deadline, out Bucket? existing))
+            if (_buckets.TryGetValue(window, out Bucket? existing))
             {
                 Entry[] items = bucket.Items;
                 for (int i = 0; i < bucket.Count; i++)
@@ -546,13 +570,35 @@ public sealed class DriveTaskScheduler : IDisposable
                 return;
             }
 
-            bucket.Deadline = deadline;
-            _buckets.Add(deadline, bucket);
-            _deadlines.Enqueue(bucket, deadline);
+            bucket.Window = window;
+            _buckets.Add(window, bucket);
+            _deadlines.Enqueue(bucket, window);
         }
 
-        /// <summary>The earliest deadline on the agenda, or <see cref="long.MaxValue"/>.</summary>
-        private long NextDeadline() => _deadlines.TryPeek(out _, out long deadline) ? deadline : long.MaxValue;
+        /// <summary>The window a deadline falls in (windows are <see cref="_windowNs"/> wide and never overlap).</summary>
+        private long WindowOf(long deadline)
+        {
+            long w = deadline / _windowNs;
+            return deadline < 0 && w * _windowNs != deadline ? w - 1 : w;
+        }
+
+        /// <summary>
+        /// When to wake next, or <see cref="long.MaxValue"/> for nothing planned: at the earliest
+        /// bucket's last deadline without a tolerance (each bucket holds one deadline then); with one,
+        /// at its first deadline + the tolerance, by when every deadline of the bucket has come (a
+        /// window is half the tolerance) — so the ticks due in between run in the same wake-up, each
+        /// at most the tolerance late.
+        /// </summary>
+        private long NextWake()
+        {
+            if (!_deadlines.TryPeek(out Bucket? b, out _))
+            {
+                return long.MaxValue;
+            }
+
+            long patient = b.MinDeadline > long.MaxValue - _toleranceNs ? long.MaxValue - 1 : b.MinDeadline + _toleranceNs;
+            return Math.Max(patient, b.MaxDeadline);
+        }
 
         private void Reschedule(Work w, long result)
         {
@@ -569,28 +615,29 @@ public sealed class DriveTaskScheduler : IDisposable
             }
         }
 
-        /// <summary>Puts <paramref name="w"/> (at its current version) in the bucket of <paramref name="deadline"/>.</summary>
+        /// <summary>Puts <paramref name="w"/> (at its current version) in the bucket of <paramref name="deadline"/>'s window.</summary>
         private void Schedule(Work w, long deadline)
         {
+            long window = WindowOf(deadline);
             Bucket? b = _lastBucket;
-            if (b is null || b.Deadline != deadline)
+            if (b is null || b.Window != window)
             {
-                if (!_buckets.TryGetValue(deadline, out b))
+                if (!_buckets.TryGetValue(window, out b))
                 {
                     b = _spareBuckets.Count > 0 ? _spareBuckets.Pop() : new Bucket();
-                    b.Deadline = deadline;
-                    _buckets.Add(deadline, b);
-                    _deadlines.Enqueue(b, deadline);
+                    b.Window = window;
+                    _buckets.Add(window, b);
+                    _deadlines.Enqueue(b, window);
                 }
 
                 _lastBucket = b;
             }
 
-            b.Add(new Entry(w, w.Version, w.SortKey));
+            b.Add(new Entry(w, w.Version, w.SortKey, deadline));
         }
 
-        /// <summary>An agenda entry: the work and the version it was scheduled at (older ones are stale).</summary>
-        private struct Entry(Work work, long version, long sortKey)
+        /// <summary>An agenda entry: the work, the version it was scheduled at (older ones are stale) and its deadline.</summary>
+        private struct Entry(Work work, long version, long sortKey, long deadline)
         {
             /// <summary>The work.</summary>
             public readonly Work Work = work;
@@ -600,19 +647,28 @@ public sealed class DriveTaskScheduler : IDisposable
 
             /// <summary>The work's order within one instant.</summary>
             public readonly long SortKey = sortKey;
+
+            /// <summary>When the work is due.</summary>
+            public long Deadline = deadline;
         }
 
-        /// <summary>The work due at one deadline.</summary>
+        /// <summary>The work due in one window of deadlines (one deadline without a tolerance).</summary>
         private sealed class Bucket
         {
-            /// <summary>Orders entries by (task id, order): movement before conditions, lower ids first.</summary>
-            private static readonly Comparer<Entry> s_byTask = Comparer<Entry>.Create(static (a, b) => a.SortKey.CompareTo(b.SortKey));
+            /// <summary>Orders entries by deadline, then (task id, order): movement before conditions, lower ids first.</summary>
+            private static readonly Comparer<Entry> s_byTask = Comparer<Entry>.Create(static (a, b) => a.Deadline != b.Deadline ? a.Deadline.CompareTo(b.Deadline) : a.SortKey.CompareTo(b.SortKey));
 
-            /// <summary>Whether <see cref="Items"/> is out of (task, order) order.</summary>
+            /// <summary>Whether <see cref="Items"/> is out of (deadline, task, order) order.</summary>
             private bool _unsorted;
 
-            /// <summary>The deadline.</summary>
-            public long Deadline { get; set; }
+            /// <summary>The window (see <see cref="WindowOf"/>).</summary>
+            public long Window { get; set; }
+
+            /// <summary>The earliest deadline of the entries (meaningful when there are some).</summary>
+            public long MinDeadline { get; private set; }
+
+            /// <summary>The latest deadline of the entries: the bucket runs once it has come.</summary>
+            public long MaxDeadline { get; private set; }
 
             /// <summary>The entries (the first <see cref="Count"/>).</summary>
             public Entry[] Items { get; private set; } = new Entry[4];
@@ -629,9 +685,16 @@ public sealed class DriveTaskScheduler : IDisposable
                     Items = bigger;
                 }
 
-                if (Count > 0 && !_unsorted && Items[Count - 1].SortKey > e.SortKey)
+                if (Count == 0)
                 {
-                    _unsorted = true;
+                    MinDeadline = MaxDeadline = e.Deadline;
+                }
+                else
+                {
+                    ref Entry last = ref Items[Count - 1];
+                    _unsorted |= e.Deadline < last.Deadline || (e.Deadline == last.Deadline && e.SortKey < last.SortKey);
+                    MinDeadline = Math.Min(MinDeadline, e.Deadline);
+                    MaxDeadline = Math.Max(MaxDeadline, e.Deadline);
                 }
 
                 Items[Count++] = e;
@@ -650,11 +713,14 @@ public sealed class DriveTaskScheduler : IDisposable
                 return true;
             }
 
-            /// <summary>Keeps the first <paramref name="count"/> entries (which stay in order).</summary>
-            public void Truncate(int count)
+            /// <summary>Keeps the first <paramref name="count"/> entries, whose deadlines span <paramref name="min"/> to <paramref name="max"/>.</summary>
+            public void Truncate(int count, long min, long max, bool unsorted)
             {
                 Array.Clear(Items, count, Count - count);
                 Count = count;
+                MinDeadline = min;
+                MaxDeadline = max;
+                _unsorted = unsorted;
             }
 
             public void Clear()

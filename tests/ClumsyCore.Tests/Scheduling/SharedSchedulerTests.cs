@@ -138,6 +138,52 @@ public sealed class SharedSchedulerTests
     }
 
     [Fact]
+    public void Tolerance_StaggeredFleet_EveryTickOnItsOwnSlot_NeverEarly_AtMostToleranceLate_InFewWakeUps()
+    {
+        // 50 tasks started 0.37 ms apart: every deadline differs. With a 4 ms tolerance the worker files
+        // them in 2 ms windows and wakes once per window; no tick may run before its slot or more than
+        // the tolerance after it, or skip a slot.
+        const int n = 50, ticks = 10;
+        long tolerance = VirtualTime.Ms(4), period = VirtualTime.Ms(20);
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock, tolerance: TimeSpan.FromMilliseconds(4));
+        var times = new long[n][];
+        var tasks = new DriveTask[n];
+        for (int i = 0; i < n; i++)
+        {
+            long[] log = times[i] = new long[ticks];
+            IEnumerable<bool> M()
+            {
+                for (int k = 0; k < ticks; k++)
+                {
+                    log[k] = vt.Clock.Timestamp;
+                    yield return true;
+                }
+            }
+
+            tasks[i] = DriveTask.WaitDriveTaskBegin(M(), Shared(vt, s));
+            vt.Clock.Sleep(TimeSpan.FromMicroseconds(370));
+        }
+
+        Assert.All(tasks, t => Assert.Equal(0, t.Wait()));
+
+        for (int i = 0; i < n; i++)
+        {
+            long t0 = tasks[i].StartTimestamp;
+            for (int k = 1; k < ticks; k++)
+            {
+                Assert.InRange(times[i][k] - (t0 + (k * period)), 0, tolerance);
+            }
+
+            Assert.Equal(0, tasks[i].Statistics.Overruns);
+            Assert.InRange(tasks[i].Statistics.Lateness.MaxNs, 0, tolerance);
+        }
+
+        int instants = times.SelectMany(t => t.Skip(1)).Distinct().Count();
+        Assert.InRange(instants, 1, n * (ticks - 1) / 4); // batched: 450 ticks in far fewer wake-ups
+    }
+
+    [Fact]
     public void Tolerance_DoesNotDelayAStop()
     {
         using var vt = new VirtualTime();
