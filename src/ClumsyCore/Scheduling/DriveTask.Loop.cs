@@ -39,9 +39,10 @@ public sealed partial class DriveTask
         public long SharedTick;
 
         /// <summary>
-        /// Ticks after the first whose lateness and MoveNext duration were both 0 (every tick on a
-        /// virtual clock): counted here, beside the rest of a tick's state, instead of in the
-        /// recorder; <see cref="TickRecorder.Snapshot"/> adds them back. Movement thread only.
+        /// Ticks after the first whose lateness and MoveNext duration were both 0 (on a virtual clock,
+        /// every tick that neither waits in MoveNext nor runs late under a scheduler's tolerance):
+        /// counted here, beside the rest of a tick's state, instead of in the recorder;
+        /// <see cref="TickRecorder.Snapshot"/> adds them back. Movement thread only.
         /// </summary>
         public long ZeroTicks;
 

@@ -310,7 +310,7 @@ public sealed partial class DriveTask
         }
     }
 
-    /// <summary>A snapshot of the tick statistics, consistent with itself; cheap, safe during the run.</summary>
+    /// <summary>A snapshot of the tick statistics; cheap, safe during the run (then it may be one tick behind in some of its parts).</summary>
     public DriveTaskStatistics Statistics => _hot.Stats.Snapshot(Volatile.Read(ref _hot.ZeroTicks));
 
     /// <summary>When the last control cycle completed, on <see cref="Clock"/>; the start time before the first.</summary>

@@ -166,10 +166,12 @@ public sealed class DriveTaskScheduler : IDisposable
 
     /// <summary>One worker thread and its agenda.</summary>
     /// <remarks>
-    /// The agenda is the worker thread's alone: one bucket per deadline, holding the work due then in
-    /// (task id, order) order, and a heap of the buckets' deadlines. Tasks that share a deadline (a
-    /// fleet started at one instant, a simulation) cost one heap operation per instant, not one per
-    /// task, and no lock is taken per tick. Other threads hand work over through the inbox and the
+    /// The agenda is the worker thread's alone: one bucket per window of deadlines (one deadline
+    /// without a tolerance, half the tolerance with one), holding the work due then in (deadline, task
+    /// id, order) order, and a heap of the buckets' windows. Tasks that share a window (a simulation's
+    /// tasks started at one instant, a real-time fleet's ticks within a wake-up) cost one heap
+    /// operation per window, not one per task; a bucket whose works come back in phase is filed again
+    /// as it is; no lock is taken per tick. Other threads hand work over through the inbox and the
     /// urgent list, under the lock, and wake the worker.
     /// </remarks>
     internal sealed class Worker
@@ -195,10 +197,10 @@ public sealed class DriveTaskScheduler : IDisposable
         /// <summary>Tasks that ended before their <see cref="Add"/> ran (stopped between being assigned and added): not to be added.</summary>
         private readonly HashSet<DriveTask> _endedBeforeAdd = [];
 
-        /// <summary>The buckets by deadline. Worker thread only.</summary>
+        /// <summary>The buckets by window (see <see cref="WindowOf"/>). Worker thread only.</summary>
         private readonly Dictionary<long, Bucket> _buckets = [];
 
-        /// <summary>The buckets' deadlines, earliest first. Worker thread only.</summary>
+        /// <summary>The buckets' windows, earliest first. Worker thread only.</summary>
         private readonly PriorityQueue<Bucket, long> _deadlines = new();
 
         /// <summary>Emptied buckets for reuse. Worker thread only.</summary>
@@ -386,7 +388,7 @@ public sealed class DriveTaskScheduler : IDisposable
             while (true)
             {
                 _wake.Reset();
-                TakeHandedOver();
+                TakeHandedOver(clock);
                 RunDue(clock);
 
                 lock (_lock)
@@ -416,7 +418,7 @@ public sealed class DriveTaskScheduler : IDisposable
         }
 
         /// <summary>Moves new work to the agenda and replans urgent work.</summary>
-        private void TakeHandedOver()
+        private void TakeHandedOver(DriveClock clock)
         {
             List<(Work Work, long Deadline)> inbox;
             List<Work> urgent;
@@ -433,6 +435,20 @@ public sealed class DriveTaskScheduler : IDisposable
             foreach ((Work w, long deadline) in inbox)
             {
                 w.Version++;
+                if (_toleranceNs > 0)
+                {
+                    // A task's first tick runs in the wake-up that takes it over (DESIGN.md: the first
+                    // MoveNext happens at start), not once the window its deadline falls in has come,
+                    // which another task's later deadline there could hold back by up to the tolerance.
+                    // (Without a tolerance a bucket holds one deadline, and it runs just below.)
+                    long now = clock.Timestamp;
+                    if (deadline <= now)
+                    {
+                        Reschedule(w, w.Run(ref now));
+                        continue;
+                    }
+                }
+
                 Schedule(w, deadline);
             }
 

@@ -54,9 +54,10 @@ public readonly record struct DriveTaskStatistics(
 /// A struct kept as a field of its owner (never copied): its counters and the 32 exact buckets
 /// below 32 ns are inline, next to each other; the other buckets (4.6 KB) are an array allocated
 /// by <see cref="Preallocate"/> or at the first sample of 32 ns or more. On a virtual clock, where
-/// a tick's lateness and duration are 0, a task's statistics then stay a few hundred bytes, and a
-/// tick touches one or two cache lines of them: most of what 10,000 tasks on one thread cost per tick
-/// is memory traffic.
+/// a tick's lateness and duration are 0, a task's statistics then stay a few hundred bytes, and
+/// such a tick touches none of them (the task counts it beside its other per-tick fields; see
+/// <see cref="TickRecorder.Snapshot"/>): most of what 10,000 tasks on one thread cost per tick is
+/// memory traffic.
 /// <para>Written by one thread without a lock; every counter is read and written whole (volatile
 /// 64-bit accesses), so a reader on another thread never sees a torn value, only a summary that
 /// may be one sample behind in some of its parts while a sample is being added.</para>

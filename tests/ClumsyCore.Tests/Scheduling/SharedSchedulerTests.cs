@@ -162,15 +162,25 @@ public sealed class SharedSchedulerTests
             }
 
             tasks[i] = DriveTask.WaitDriveTaskBegin(M(), Shared(vt, s));
+            if (i % 5 == 0)
+            {
+                tasks[i].DoUntil(FiresAfter(3), 7); // a condition's work joins the windows too, and its stop wakes the worker
+            }
+
             vt.Clock.Sleep(TimeSpan.FromMicroseconds(370));
         }
 
-        Assert.All(tasks, t => Assert.Equal(0, t.Wait()));
+        for (int i = 0; i < n; i++)
+        {
+            Assert.Equal(i % 5 == 0 ? 7 : 0, tasks[i].Wait());
+        }
 
         for (int i = 0; i < n; i++)
         {
             long t0 = tasks[i].StartTimestamp;
-            for (int k = 1; k < ticks; k++)
+            int ran = (int)Math.Min(ticks, tasks[i].Statistics.Ticks);
+            Assert.Equal(i % 5 == 0 ? 4 : ticks, ran); // polls 0-3 after ticks 0-3: the fourth poll fires
+            for (int k = 1; k < ran; k++)
             {
                 Assert.InRange(times[i][k] - (t0 + (k * period)), 0, tolerance);
             }
@@ -179,8 +189,32 @@ public sealed class SharedSchedulerTests
             Assert.InRange(tasks[i].Statistics.Lateness.MaxNs, 0, tolerance);
         }
 
-        int instants = times.SelectMany(t => t.Skip(1)).Distinct().Count();
-        Assert.InRange(instants, 1, n * (ticks - 1) / 4); // batched: 450 ticks in far fewer wake-ups
+        int instants = times.Where((_, i) => i % 5 != 0).SelectMany(t => t.Skip(1)).Distinct().Count();
+        Assert.InRange(instants, 1, n * (ticks - 1) / 5); // batched: 360 ticks in far fewer wake-ups
+    }
+
+    [Fact]
+    public void Tolerance_ANewTasksFirstTickRunsAtStart_EvenWhenItsWindowHoldsALaterDeadline()
+    {
+        // Tolerance 4 ms = windows of 2 ms. A's deadline 20.5 ms sits in window [20, 22) until the worker
+        // wakes at 24.5 ms; B starts at 20.2 ms, in the same window: its first tick must not wait for A's.
+        using var vt = new VirtualTime();
+        using var s = DriveTaskScheduler.Create(vt.Clock, tolerance: TimeSpan.FromMilliseconds(4));
+        var pa = new Probe(vt.Clock);
+        var pb = new Probe(vt.Clock);
+        vt.Clock.Sleep(TimeSpan.FromMicroseconds(500));
+        var a = DriveTask.WaitDriveTaskBegin(pa.Movement(3), Shared(vt, s));
+        vt.Clock.Sleep(TimeSpan.FromMicroseconds(19_700));
+        var b = DriveTask.WaitDriveTaskBegin(pb.Movement(3), Shared(vt, s));
+
+        Assert.Equal(0, a.Wait());
+        Assert.Equal(0, b.Wait());
+
+        // From then on both share windows: A's 40.5 ms and B's 40.2 ms run together at 40.2 + 4 ms.
+        Assert.Equal([500L, 24_500, 44_200], pa.TickTimes.Select(t => t / 1_000));
+        Assert.Equal(20_200L, pb.TickTimes[0] / 1_000);
+        Assert.Equal(TimeSpan.Zero, b.Statistics.StartLatency);
+        Assert.All(pb.TickTimes.Skip(1).Select((t, k) => t - (b.StartTimestamp + ((k + 1) * VirtualTime.Ms(20)))), late => Assert.InRange(late, 0, VirtualTime.Ms(4)));
     }
 
     [Fact]

@@ -120,6 +120,47 @@ public sealed class TickStatisticsTests
     }
 
     [Fact]
+    public void VirtualTask_StatisticsReadFromAnotherThreadWhileZeroTicksAreCounted_NeverGoBackwards()
+    {
+        const int ticks = 300_000;
+        var clock = DriveClock.CreateVirtual();
+        DriveTask task;
+        using (clock.Participate("starter"))
+        {
+            task = DriveTask.WaitDriveTaskBegin(Ticks(ticks), new DriveTaskOptions { Clock = clock, Interval = TimeSpan.FromMilliseconds(1) });
+        }
+
+        // This thread does not take part in the clock: it reads while the loop runs at full speed.
+        int reads = 0;
+        long lastTicks = 0, lastSamples = 0;
+        while (!task.IsCompleted)
+        {
+            DriveTaskStatistics s = task.Statistics;
+            reads++;
+            Assert.True(s.Ticks >= lastTicks, "ticks went backwards");
+            Assert.True(s.Lateness.Count >= lastSamples, "lateness samples went backwards");
+            Assert.InRange(s.Lateness.Count, 0, s.Ticks);
+            Assert.Equal(0, s.Lateness.MaxNs);
+            (lastTicks, lastSamples) = (s.Ticks, s.Lateness.Count);
+        }
+
+        Assert.Equal(0, task.Wait());
+        DriveTaskStatistics end = task.Statistics;
+        Assert.True(reads > 0);
+        Assert.Equal(ticks, end.Ticks);
+        Assert.Equal(ticks - 1, end.Lateness.Count);
+        Assert.Equal(ticks, end.MoveNextDuration.Count);
+    }
+
+    private static IEnumerable<bool> Ticks(int n)
+    {
+        for (int k = 1; k < n; k++)
+        {
+            yield return true;
+        }
+    }
+
+    [Fact]
     public void Recorder_ReadWhileWritten_SeesGrowingCountsAndNoTornSummary()
     {
         var r = new TickRecorder(1_000_000, preallocate: false);
