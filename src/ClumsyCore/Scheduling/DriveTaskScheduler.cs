@@ -75,8 +75,9 @@ public sealed class DriveTaskScheduler : IDisposable
     /// CPU a large fleet costs; every tick is then up to <paramref name="tolerance"/> late (still on
     /// its own slot, no drift, never early). The worker files deadlines in windows of half the
     /// tolerance and wakes at the earliest window's first deadline + the tolerance, by when that whole
-    /// window has come; a wake-up runs its ticks in deadline order. Stops are never delayed by it (the worker winds a stopped task up at
-    /// once); a condition added to a running task is first polled on its next slot, up to the
+    /// window has come; a wake-up runs its ticks in deadline order, and a new task's first tick in
+    /// the wake-up that takes it over. Stops are never delayed by it (the worker winds a stopped task
+    /// up at once); a condition added to a running task is first polled on its next slot, up to the
     /// tolerance late like every tick. A task whose interval is not longer than the tolerance is
     /// refused when it starts.
     /// </param>
