@@ -225,7 +225,7 @@ internal abstract class Contender
         }
     }
 
-    /// <summary>The engine: default settings (which spin 1 % of P, at most 200 µs), or its precision options (a longer spin, SCHED_FIFO, a CPU kept awake).</summary>
+    /// <summary>The engine: default settings (which spin 1 % of P, at most 200 µs), or its precision option (a longer spin + SCHED_FIFO).</summary>
     private sealed class DriveTaskContender(bool precision) : Contender
     {
         /// <summary>
@@ -240,7 +240,7 @@ internal abstract class Contender
         public override string Title => precision ? "DriveTask precision" : "DriveTask default";
 
         public override string Description => precision
-            ? "`DriveClock.RealTime` + `DriveTaskOptions.Spin = min(P/2, 1 ms)` (sleep to 1 ms before each 20 ms deadline, 500 µs at 1 ms, then spin) + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10) + `KeepCpuAwake` (loop thread pinned to the last CPU, which a SCHED_IDLE thread keeps from halting: its CPU cost is in the column)"
+            ? "`DriveClock.RealTime` + `DriveTaskOptions.Spin = min(P/2, 1 ms)` (sleep to 1 ms before each 20 ms deadline, 500 µs at 1 ms, then spin) + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)"
             : "`DriveClock.RealTime`, default options: absolute futex deadline, waking 1 % of P (at most 200 µs) early and spinning the rest (`DriveTaskOptions.Spin` default); default priority (`Raised`: nice −10)";
 
         public override bool IsDriveTask => true;
@@ -248,7 +248,7 @@ internal abstract class Contender
         public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
         {
             var options = precision
-                ? new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime, Spin = PrecisionSpin(period), KeepCpuAwake = true }
+                ? new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime, Spin = PrecisionSpin(period) }
                 : new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-default" };
             DriveTask task = DriveTask.WaitDriveTaskBegin(movement, options);
             bool timedOut = false;

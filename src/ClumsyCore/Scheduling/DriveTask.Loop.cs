@@ -75,13 +75,6 @@ public sealed partial class DriveTask
             GrantedPriority granted = _hot.Clock.IsVirtual ? GrantedPriority.Virtual : ThreadTuning.Apply(_priorityAsked);
             _hot.Stats.SetPriority(granted);
             DriveTaskTelemetry.PriorityResult(_logger, Name, _priorityAsked, granted);
-            if (_keepCpuAwake)
-            {
-                int cpu = CpuKeepAwake.AcquireForCurrentThread();
-                Volatile.Write(ref _awakeCpu, cpu);
-                DriveTaskTelemetry.KeepCpuAwakeResult(_logger, Name, cpu);
-            }
-
             RunTicks();
         }
         catch (Exception ex)
@@ -97,13 +90,6 @@ public sealed partial class DriveTask
 
             DisposeMovement();
             t_current = null;
-            int awake = Interlocked.Exchange(ref _awakeCpu, -1);
-            if (awake >= 0)
-            {
-                // Before the task can end: once Wait() returns, the keeper thread is gone too.
-                CpuKeepAwake.Release(awake);
-            }
-
             WorkerDone();
             _loopParticipant?.Leave();
         }

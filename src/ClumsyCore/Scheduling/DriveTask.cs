@@ -141,12 +141,6 @@ public sealed partial class DriveTask
     /// <summary>Overruns in total, for log messages.</summary>
     private long _overrunCount;
 
-    /// <summary>Whether the loop thread should be pinned and its CPU kept awake (<see cref="DriveTaskOptions.KeepCpuAwake"/>).</summary>
-    private readonly bool _keepCpuAwake;
-
-    /// <summary>The CPU kept awake for this task while its loop runs, or -1.</summary>
-    private int _awakeCpu = -1;
-
     private DriveTask(DriveTaskOptions options, IDriveTaskListener? listener)
     {
         Id = Interlocked.Increment(ref s_lastId);
@@ -181,14 +175,6 @@ public sealed partial class DriveTask
                 nameof(options));
         }
 
-        if (options.KeepCpuAwake && _scheduler is not null)
-        {
-            throw new ArgumentException(
-                $"DriveTask '{Name}': KeepCpuAwake pins the task's own loop thread to a CPU, and a task on the scheduler '{_scheduler.Name}' has none; leave KeepCpuAwake off or run the task on its own thread.",
-                nameof(options));
-        }
-
-        _keepCpuAwake = options.KeepCpuAwake && !_hot.Clock.IsVirtual;
         _hot.PeriodNs = DriveClock.ToNanoseconds(interval);
         if (options.Spin is { } spin && (spin < TimeSpan.Zero || spin > interval / 2))
         {
@@ -249,13 +235,6 @@ public sealed partial class DriveTask
     /// clock and on a shared scheduler); see <see cref="DriveTaskOptions.Spin"/>.
     /// </summary>
     public TimeSpan Spin => DriveClock.ToTimeSpan(Volatile.Read(ref _spinNs));
-
-    /// <summary>
-    /// The CPU the loop thread is pinned to and kept awake on (<see cref="DriveTaskOptions.KeepCpuAwake"/>),
-    /// once the loop has started and while it runs; null when not asked for, on a virtual clock,
-    /// where it could not be done, and after the loop has ended.
-    /// </summary>
-    public int? AwakeCpu => Volatile.Read(ref _awakeCpu) is int cpu and >= 0 ? cpu : null;
 
     /// <summary>Where the task is in its life.</summary>
     public DriveTaskState State => (DriveTaskState)_hot.State;

@@ -44,20 +44,6 @@ public sealed class DriveTaskOptions
     public TimeSpan? Spin { get; init; }
 
     /// <summary>
-    /// Pins the loop thread to one CPU (the highest-numbered one it may run on) and keeps that CPU
-    /// from idling while the task runs: a lowest-priority thread (SCHED_IDLE) spins on it, yielding
-    /// to anything else that wants the CPU. A CPU that never halts wakes the loop thread at once,
-    /// where resuming a halted one can take milliseconds on a virtual machine (and tens of
-    /// microseconds from a deep idle state on hardware). It costs that CPU's idle time — a whole
-    /// core on an idle machine — so it is meant, with <see cref="Spin"/> and
-    /// <see cref="DriveThreadPriority.RealTime"/>, for the one or two loops whose tick start matters
-    /// most. Tasks that ask for it share the CPU and its keeper. Default: false. Linux only (ignored
-    /// elsewhere, and when the affinity is refused: <see cref="DriveTask.AwakeCpu"/> tells); ignored
-    /// on a virtual clock; not allowed with a <see cref="Scheduler"/>, whose worker serves many tasks.
-    /// </summary>
-    public bool KeepCpuAwake { get; init; }
-
-    /// <summary>
     /// A shared scheduler to run on instead of dedicated threads (for fleets and large simulations);
     /// its clock must be the task's. Default: null, a thread per task and one for its conditions.
     /// </summary>

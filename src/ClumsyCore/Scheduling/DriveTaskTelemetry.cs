@@ -76,25 +76,6 @@ internal static partial class DriveTaskTelemetry
 
     [LoggerMessage(EventId = 5, Level = LogLevel.Debug, Message = "DriveTask '{Task}' loop thread priority: asked {Asked}, got {Granted}.")]
     public static partial void PriorityResult(ILogger logger, string task, DriveThreadPriority asked, GrantedPriority granted);
-
-    /// <summary>Logs where KeepCpuAwake put the loop thread (-1: it could not be done here).</summary>
-    public static void KeepCpuAwakeResult(ILogger logger, string task, int cpu)
-    {
-        if (cpu >= 0)
-        {
-            KeptAwake(logger, task, cpu);
-        }
-        else
-        {
-            NotKeptAwake(logger, task);
-        }
-    }
-
-    [LoggerMessage(EventId = 7, Level = LogLevel.Debug, Message = "DriveTask '{Task}': loop thread pinned to CPU {Cpu}, which is kept awake while the task runs.")]
-    private static partial void KeptAwake(ILogger logger, string task, int cpu);
-
-    [LoggerMessage(EventId = 8, Level = LogLevel.Warning, Message = "DriveTask '{Task}': KeepCpuAwake could not be done here (not Linux, or the CPU affinity was refused); the loop thread runs unpinned.")]
-    private static partial void NotKeptAwake(ILogger logger, string task);
 }
 
 /// <summary>Asks the operating system for a better priority for the calling loop thread.</summary>

@@ -30,12 +30,6 @@ internal static unsafe partial class LinuxNative
     /// <summary>sched_setscheduler policy SCHED_FIFO.</summary>
     private const int SchedFifo = 1;
 
-    /// <summary>sched_setscheduler policy SCHED_IDLE: runs only when nothing else wants the CPU.</summary>
-    private const int SchedIdle = 5;
-
-    /// <summary>Bytes of the CPU masks passed to sched_{get,set}affinity (1,024 CPUs, as glibc's cpu_set_t).</summary>
-    private const int CpuMaskBytes = 128;
-
     /// <summary>Whether this process runs on Linux on an architecture whose syscall numbers are known here.</summary>
     public static readonly bool IsSupported =
         OperatingSystem.IsLinux() &&
@@ -79,18 +73,6 @@ internal static unsafe partial class LinuxNative
     [LibraryImport(Libc, EntryPoint = "sched_setscheduler", SetLastError = true)]
     private static partial int SchedSetScheduler(int pid, int policy, SchedParam* param);
 
-    [LibraryImport(Libc, EntryPoint = "sched_getaffinity", SetLastError = true)]
-    private static partial int SchedGetAffinity(int pid, nuint size, byte* mask);
-
-    [LibraryImport(Libc, EntryPoint = "sched_setaffinity", SetLastError = true)]
-    private static partial int SchedSetAffinity(int pid, nuint size, byte* mask);
-
-    [LibraryImport(Libc, EntryPoint = "sched_getcpu")]
-    private static partial int SchedGetCpu();
-
-    /// <summary>The CPU the calling thread runs on now (-1 if unknown).</summary>
-    public static int CurrentCpu() => SchedGetCpu();
-
     /// <summary>CLOCK_MONOTONIC in nanoseconds.</summary>
     public static long MonotonicNanoseconds()
     {
@@ -130,49 +112,6 @@ internal static unsafe partial class LinuxNative
     {
         int tid = (int)Syscall0(s_sysGettid);
         return SetPriority(0 /* PRIO_PROCESS: a tid names one thread on Linux */, tid, nice) == 0;
-    }
-
-    /// <summary>Puts the calling thread in SCHED_IDLE (below every nice level).</summary>
-    public static bool TrySetThreadIdle()
-    {
-        SchedParam p;
-        p.Priority = 0;
-        return SchedSetScheduler(0 /* the calling thread */, SchedIdle, &p) == 0;
-    }
-
-    /// <summary>The highest-numbered CPU the calling thread may run on, or -1 if that cannot be read.</summary>
-    public static int LastAllowedCpu()
-    {
-        byte* mask = stackalloc byte[CpuMaskBytes];
-        new Span<byte>(mask, CpuMaskBytes).Clear();
-        if (SchedGetAffinity(0, CpuMaskBytes, mask) != 0)
-        {
-            return -1;
-        }
-
-        for (int cpu = (CpuMaskBytes * 8) - 1; cpu >= 0; cpu--)
-        {
-            if ((mask[cpu / 8] & (1 << (cpu % 8))) != 0)
-            {
-                return cpu;
-            }
-        }
-
-        return -1;
-    }
-
-    /// <summary>Restricts the calling thread to <paramref name="cpu"/>.</summary>
-    public static bool TryPinThread(int cpu)
-    {
-        if (cpu < 0 || cpu >= CpuMaskBytes * 8)
-        {
-            return false;
-        }
-
-        byte* mask = stackalloc byte[CpuMaskBytes];
-        new Span<byte>(mask, CpuMaskBytes).Clear();
-        mask[cpu / 8] = (byte)(1 << (cpu % 8));
-        return SchedSetAffinity(0, CpuMaskBytes, mask) == 0;
     }
 
     /// <summary>Puts the calling thread in SCHED_FIFO at <paramref name="priority"/> (1–99).</summary>
