@@ -351,20 +351,16 @@ internal sealed class TickRecorder
     /// the task counts itself instead of recording them here (a tick on a virtual clock then touches
     /// none of the recorder's memory): added to the tick count and to both histograms as samples of 0.
     /// </param>
-    public DriveTaskStatistics Snapshot(long zeroTicks = 0)
-    {
-        long zeros = zeroTicks;
-        return new(
-            Volatile.Read(ref _ticks) + zeros,
-            Volatile.Read(ref _overruns),
-            Volatile.Read(ref _missed),
-            _lateness.Summarize(zeros),
-            _duration.Summarize(zeros),
-            DriveClock.ToTimeSpan(Volatile.Read(ref _startLatency)),
-            DriveClock.ToTimeSpan(_periodNs),
-            _priority,
-            Interlocked.Read(ref _conditionPolls));
-    }
+    public DriveTaskStatistics Snapshot(long zeroTicks = 0) => new(
+        Volatile.Read(ref _ticks) + zeroTicks,
+        Volatile.Read(ref _overruns),
+        Volatile.Read(ref _missed),
+        _lateness.Summarize(zeroTicks),
+        _duration.Summarize(zeroTicks),
+        DriveClock.ToTimeSpan(Volatile.Read(ref _startLatency)),
+        DriveClock.ToTimeSpan(_periodNs),
+        _priority,
+        Interlocked.Read(ref _conditionPolls));
 
     /// <summary>Copies the lateness histogram's buckets, with <paramref name="zeroTicks"/> more samples of 0 (see <see cref="Snapshot"/>).</summary>
     public List<(long Lower, long Upper, int Count)> LatenessBuckets(long zeroTicks = 0) => _lateness.Buckets(zeroTicks);
