@@ -80,7 +80,7 @@ public sealed class SimpleAgvInterface : IDisposable
     {
         ArgumentNullException.ThrowIfNull(clock);
         Clock = clock;
-        _logger = logger ?? NullLogger.Instance;
+        _logger = GuardedLogger.Guard(logger);
         _wake = clock.CreateSignal();
         _idle = clock.CreateSignal();
         _idle.Set();

@@ -7,16 +7,25 @@ namespace ClumsyCore;
 /// <remarks>
 /// <para>Create it with <see cref="PilotBase.AddDrive"/>; it is a <see cref="DriveWriter"/>, so
 /// <see cref="PilotBase.DriveStop"/> zeroes it and a stopping DriveTask cannot write it again.</para>
+/// <para><b>Output.</b> With an <see cref="IDriveOutput"/> attached (<see cref="AttachOutput"/>), every
+/// accepted command and every zeroing is pushed to it synchronously, in order, on the writing
+/// thread, and the pilot sends it a keep-alive on every control cycle of a running DriveTask.</para>
 /// <para>Any thread may read or write. <see cref="Set"/> writes both values atomically;
 /// <see cref="Read"/> reads both atomically.</para>
 /// </remarks>
 public sealed class DObject : DriveWriter
 {
+    /// <summary>Keeps the output's calls of this drive in order and never overlapping; taken before, never under, <see cref="DriveWriter.WriterLock"/>.</summary>
+    private readonly Lock _outputLock = new();
+
     /// <summary>Commanded wheel speed, mm/s.</summary>
     private double _v;
 
     /// <summary>Commanded steering angle, rad.</summary>
     private double _angle;
+
+    /// <summary>Where commands go on to the motor, or null.</summary>
+    private IDriveOutput? _output;
 
     internal DObject(PilotBase pilot, string name)
         : base(pilot, name)
@@ -34,7 +43,7 @@ public sealed class DObject : DriveWriter
         set
         {
             RequireFinite(value, "speed", "mm/s");
-            TryWrite(static st => st.Self._v = st.value, (Self: this, value));
+            Write(static st => st.Self._v = st.value, (Self: this, value));
         }
     }
 
@@ -46,12 +55,47 @@ public sealed class DObject : DriveWriter
         set
         {
             RequireFinite(value, "angle", "radians");
-            TryWrite(static st => st.Self._angle = st.value, (Self: this, value));
+            Write(static st => st.Self._angle = st.value, (Self: this, value));
         }
     }
 
     /// <summary>Whether the drive commands no motion (speed 0). <see cref="DriveWriter.Zero"/> also sets the angle to 0.</summary>
     public override bool IsZero => Read().Speed == 0;
+
+    /// <summary>The output this drive pushes its commands to, or null.</summary>
+    public IDriveOutput? Output => Volatile.Read(ref _output);
+
+    /// <summary>
+    /// Connects this drive to its motor controller: from now on every accepted command and every
+    /// zeroing is pushed to <paramref name="output"/>, and the pilot sends it a keep-alive every
+    /// control cycle. The drive's current command is pushed at once.
+    /// </summary>
+    /// <param name="output">The output.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="output"/> is null.</exception>
+    /// <exception cref="InvalidOperationException">An output is attached already.</exception>
+    public void AttachOutput(IDriveOutput output)
+    {
+        ArgumentNullException.ThrowIfNull(output);
+        lock (_outputLock)
+        {
+            if (Interlocked.CompareExchange(ref _output, output, null) is not null)
+            {
+                throw new InvalidOperationException($"Drive '{Name}' of pilot '{Pilot.Name}' already has an output attached.");
+            }
+
+            (double v, double a) = Read();
+            if (v == 0 && a == 0)
+            {
+                output.Zero();
+            }
+            else
+            {
+                output.Command(v, a);
+            }
+        }
+
+        Pilot.OutputAttached(this);
+    }
 
     /// <summary>Writes speed and angle atomically.</summary>
     /// <param name="speed">mm/s, finite.</param>
@@ -62,16 +106,30 @@ public sealed class DObject : DriveWriter
     {
         RequireFinite(speed, nameof(speed), "mm/s");
         RequireFinite(angle, nameof(angle), "radians");
-        return TryWrite(static s => s.Self.Store(s.speed, s.angle), (Self: this, speed, angle));
+        return Write(static s => s.Self.Store(s.speed, s.angle), (Self: this, speed, angle));
     }
 
     /// <summary>Reads speed and angle atomically.</summary>
     /// <returns>(mm/s, rad).</returns>
     public (double Speed, double Angle) Read()
     {
-        lock (Pilot.GateLock)
+        lock (WriterLock)
         {
             return (_v, _angle);
+        }
+    }
+
+    /// <summary>Sends the output a keep-alive, in order with the drive's commands (the pilot calls it every control cycle).</summary>
+    internal void KeepAlive()
+    {
+        if (Volatile.Read(ref _output) is not { } output)
+        {
+            return;
+        }
+
+        lock (_outputLock)
+        {
+            output.KeepAlive();
         }
     }
 
@@ -80,6 +138,43 @@ public sealed class DObject : DriveWriter
     {
         _v = 0;
         _angle = 0;
+    }
+
+    /// <inheritdoc/>
+    protected override void OnZeroed()
+    {
+        if (Volatile.Read(ref _output) is not { } output)
+        {
+            return;
+        }
+
+        // After the in-memory zero: a command accepted before the stop holds this lock while it is
+        // pushed, so the output sees it before this zero, and no command of the stopping task after.
+        lock (_outputLock)
+        {
+            output.Zero();
+        }
+    }
+
+    /// <summary>A write through the gate, pushed to the output when accepted.</summary>
+    private bool Write<TState>(Action<TState> apply, TState state)
+    {
+        if (Volatile.Read(ref _output) is not { } output)
+        {
+            return TryWrite(apply, state);
+        }
+
+        lock (_outputLock)
+        {
+            if (!TryWrite(apply, state))
+            {
+                return false;
+            }
+
+            (double v, double a) = Read();
+            output.Command(v, a);
+            return true;
+        }
     }
 
     private void RequireFinite(double value, string name, string unit)

@@ -7,8 +7,9 @@ namespace ClumsyCore;
 /// </summary>
 /// <remarks>
 /// Writes and reads may come from any thread; each write is atomic with respect to
-/// <see cref="Zero"/> (both run under the pilot's gate lock). A refused write is counted in
-/// <see cref="PilotBase.RefusedWrites"/>.
+/// <see cref="Zero"/> (both run under this writer's own lock, never the pilot's, so a writer that
+/// hangs holds up no other). A refused write is counted in <see cref="PilotBase.RefusedWrites"/>.
+/// A write from a DriveTask that does not drive this writer's pilot is refused with an exception.
 /// </remarks>
 public abstract class DriveWriter : IDriveWriter
 {
@@ -44,31 +45,53 @@ public abstract class DriveWriter : IDriveWriter
     public void Zero()
     {
         Pilot.BeforeCommandChange();
-        lock (Pilot.GateLock)
+        lock (WriterLock)
         {
             ZeroCore();
         }
+
+        OnZeroed();
     }
 
-    /// <summary>Sets every output to zero. Called under the pilot's gate lock.</summary>
+    /// <summary>
+    /// This writer's lock: every write and zeroing takes it. A write checks the pilot's gate under it,
+    /// and a stop closes the gate before it zeroes (under it), so no write of a stopping task lands
+    /// after the zero.
+    /// </summary>
+    internal Lock WriterLock { get; } = new();
+
+    /// <summary>Sets every output to zero. Called under this writer's lock.</summary>
     protected abstract void ZeroCore();
 
     /// <summary>
-    /// Applies <paramref name="apply"/> under the pilot's gate unless the running DriveTask is
+    /// Called after every <see cref="Zero"/>, outside the gate lock, on the zeroing thread: pass the
+    /// zeroing on to the hardware here. Default: nothing.
+    /// </summary>
+    protected virtual void OnZeroed()
+    {
+    }
+
+    /// <summary>
+    /// Applies <paramref name="apply"/> under this writer's lock unless the running DriveTask is
     /// stopping; returns whether it was applied.
     /// </summary>
     /// <typeparam name="TState">The state passed to <paramref name="apply"/>.</typeparam>
-    /// <param name="apply">Sets the outputs; runs under the gate lock, so keep it to field stores.</param>
+    /// <param name="apply">Sets the outputs; runs under this writer's lock, so keep it to field stores.</param>
     /// <param name="state">Passed to <paramref name="apply"/>.</param>
     /// <returns>True when written; false when refused because a stop is in progress.</returns>
+    /// <exception cref="InvalidOperationException">
+    /// Called from a DriveTask that does not drive this writer's pilot: a stop of that task would not
+    /// stop this drive, so the write is refused and the task faults.
+    /// </exception>
     protected bool TryWrite<TState>(Action<TState> apply, TState state)
     {
         ArgumentNullException.ThrowIfNull(apply);
+        Pilot.ThrowIfForeignTask(Name);
         Pilot.BeforeCommandChange();
         bool accepted;
-        lock (Pilot.GateLock)
+        lock (WriterLock)
         {
-            accepted = Pilot.WritesAllowedUnderGate();
+            accepted = Pilot.WritesAllowed();
             if (accepted)
             {
                 apply(state);
@@ -78,18 +101,5 @@ public abstract class DriveWriter : IDriveWriter
 
         Pilot.AfterWrite(accepted);
         return accepted;
-    }
-
-    /// <summary>Reads under the gate lock, for a consistent view of several outputs.</summary>
-    /// <typeparam name="T">What is read.</typeparam>
-    /// <param name="read">Reads the outputs.</param>
-    /// <returns>What <paramref name="read"/> returned.</returns>
-    protected T ReadLocked<T>(Func<T> read)
-    {
-        ArgumentNullException.ThrowIfNull(read);
-        lock (Pilot.GateLock)
-        {
-            return read();
-        }
     }
 }

@@ -14,10 +14,18 @@ namespace ClumsyCore;
 /// fleet) can live in one process, each with its own DriveTask.</para>
 /// <para><b>Stops.</b> On every stop other than a normal end, the pilot zeroes every registered
 /// writer before the DriveTask's loop is even woken, and refuses every later write of that task
-/// (through <see cref="DriveWriter"/>) until it has ended.</para>
+/// (through <see cref="DriveWriter"/>) until it has ended. Writers are zeroed side by side, each on a
+/// lane of its own: one whose <c>Zero()</c> throws or hangs is reported
+/// (<see cref="DriveStoppedException.ZeroingFailure"/>, the <see cref="AggregateException"/> of
+/// <see cref="DriveStop"/>) and every other writer is still zeroed, within <see cref="Timeout"/>. Nothing
+/// is logged before the drives are zeroed, and a log sink that throws is ignored.</para>
+/// <para><b>Outputs.</b> A drive with an <see cref="IDriveOutput"/> attached gets every accepted
+/// command and every zeroing pushed to it, and a keep-alive on every control cycle of a running
+/// DriveTask. A DriveTask that does not drive this pilot cannot write its drives.</para>
 /// <para><b>Watchdog.</b> Started with the pilot, it calls <see cref="DriveStop"/> when (a) a DriveTask
-/// runs and its last completed control cycle is <see cref="Timeout"/> old, or (b) no DriveTask runs
-/// and a writer has held a non-zero command for <see cref="Timeout"/>. It runs on its own thread, so
+/// runs and its last completed control cycle — or the last completed poll of its stop conditions — is
+/// <see cref="Timeout"/> old, or (b) no DriveTask runs and a writer has held a non-zero command for
+/// <see cref="Timeout"/>. A task is watched with the timeout in force when it started. It runs on its own thread, so
 /// it works while a movement is blocked inside <c>MoveNext()</c>; it never touches the iterator.</para>
 /// <para><b>Threads.</b> Every public member may be called from any thread. Readers
 /// (<see cref="ReadPose"/>, <see cref="ReadObstacle"/>) are called from the task's threads and must be
@@ -49,8 +57,20 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>The DriveTask driving this pilot, if any. Under <see cref="GateLock"/>.</summary>
     private DriveTask? _current;
 
-    /// <summary>Whether writes are refused because the current task is stopping. Under <see cref="GateLock"/>.</summary>
-    private bool _writesBlocked;
+    /// <summary>Whether writes are refused because the current task is stopping. Written under <see cref="GateLock"/>; read by writers under their own lock.</summary>
+    private volatile bool _writesBlocked;
+
+    /// <summary>The watchdog timeout the current task is watched with (fixed when it started), ns. Under <see cref="GateLock"/>.</summary>
+    private long _taskTimeoutNs;
+
+    /// <summary>The task whose stop already zeroed the drives (DriveStop, the watchdog), so its OnStopping need not again. Under <see cref="GateLock"/>.</summary>
+    private DriveTask? _zeroedForStop;
+
+    /// <summary>The drives with an output attached, for the per-cycle keep-alive.</summary>
+    private DObject[] _outputDrives = [];
+
+    /// <summary>Zeroes the writers side by side.</summary>
+    private readonly ZeroingLanes _lanes;
 
     /// <summary>Whether the pilot has been disposed.</summary>
     private volatile bool _disposed;
@@ -82,7 +102,8 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         ArgumentNullException.ThrowIfNull(clock);
         Name = name;
         Clock = clock;
-        _logger = logger ?? NullLogger.Instance;
+        _logger = GuardedLogger.Guard(logger);
+        _lanes = new ZeroingLanes(name);
         _watchdogWake = clock.CreateSignal();
         _watchdogExited = clock.CreateSignal();
         _watchdogThread = clock.StartThread($"{name}.SecurityCheck", WatchdogMain);
@@ -149,9 +170,11 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     }
 
     /// <summary>
-    /// The watchdog timeout. Default: <see cref="Configuration.DriveTaskTimeout"/> in force at each
-    /// check. Set a positive value to override it for this pilot (1 ms – 60 s), or
-    /// <see cref="TimeSpan.Zero"/> to follow the configuration again.
+    /// The watchdog timeout for tasks started from now on, and for the no-task rule (b). Default:
+    /// <see cref="Configuration.DriveTaskTimeout"/> in force now. Set a positive value to override it
+    /// for this pilot (1 ms – 60 s), or <see cref="TimeSpan.Zero"/> to follow the configuration again.
+    /// A running task keeps the timeout it started with, whatever the configuration or this property
+    /// says later.
     /// </summary>
     /// <exception cref="ArgumentOutOfRangeException">Negative or above 60 s.</exception>
     public TimeSpan Timeout
@@ -179,6 +202,12 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
 
     /// <summary>How many times the watchdog stopped the vehicle.</summary>
     public long WatchdogStops => Interlocked.Read(ref _watchdogStops);
+
+    /// <summary>
+    /// The timeout the watchdog applies now: the running task's (fixed when it started), or
+    /// <see cref="Timeout"/> when no task runs.
+    /// </summary>
+    public TimeSpan WatchedTimeout => DriveClock.ToTimeSpan(CurrentTimeoutNs());
 
     /// <summary>How many times every drive was zeroed.</summary>
     public long Zeroings => Interlocked.Read(ref _zeroings);
@@ -256,6 +285,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             _writers.Add(writer);
         }
 
+        _lanes.Add(writer);
         _watchdogWake.Set();
     }
 
@@ -275,15 +305,19 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     public bool SecurityCheck()
     {
         long now = Clock.Timestamp;
-        long timeoutNs = DriveClock.ToNanoseconds(Timeout);
         string? why = null;
-        (DriveTask? task, IDriveWriter[] writers) = Observe();
+        (DriveTask? task, IDriveWriter[] writers, long timeoutNs) = Observe();
         if (task is { State: DriveTaskState.Running })
         {
             long age = now - task.LastCycleTimestamp;
+            long conditionAge = now - task.ConditionWatchTimestamp;
             if (age >= timeoutNs)
             {
                 why = $"the last completed control cycle of '{task.Name}' was {age / 1e6:0.#} ms ago, DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
+            }
+            else if (conditionAge >= timeoutNs)
+            {
+                why = $"the stop conditions of '{task.Name}' have not completed a poll for {conditionAge / 1e6:0.#} ms (a condition is blocked in MoveNext()), DriveTaskTimeout is {timeoutNs / 1e6:0.#} ms";
             }
         }
         else
@@ -307,6 +341,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             return false;
         }
 
+        AggregateException? failure = null;
         try
         {
             if (!DriveStopCore(StopReason.Watchdog, why, onlyIfCurrent: task))
@@ -316,12 +351,18 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         }
         catch (AggregateException ex)
         {
-            PilotLog.ZeroFailed(_logger, Name, ex);
+            failure = ex;
         }
 
+        // Counted and logged after the zeroing, never before it.
         Interlocked.Increment(ref _watchdogStops);
         Volatile.Write(ref _lastWatchdogStop, now);
         PilotLog.WatchdogFired(_logger, Name, why);
+        if (failure is not null)
+        {
+            PilotLog.ZeroFailed(_logger, Name, failure);
+        }
+
         return true;
     }
 
@@ -372,6 +413,11 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             Clock.Wait(_watchdogExited);
             _watchdogThread.Join();
         }
+
+        if (disposing)
+        {
+            _lanes.Dispose();
+        }
     }
 
     /// <summary>
@@ -382,8 +428,36 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     {
     }
 
-    /// <summary>Whether a write may go through now. Under <see cref="GateLock"/>.</summary>
-    internal bool WritesAllowedUnderGate() => !_writesBlocked && !_disposed;
+    /// <summary>Whether a write may go through now. Read under the writer's lock.</summary>
+    internal bool WritesAllowed() => !_writesBlocked && !_disposed;
+
+    /// <summary>
+    /// Refuses a write from a DriveTask that does not drive this pilot: stopping that task would not
+    /// stop this drive (it would go on until this pilot's own watchdog noticed).
+    /// </summary>
+    /// <param name="drive">The drive written, for the message.</param>
+    /// <exception cref="InvalidOperationException">The calling thread runs another pilot's DriveTask.</exception>
+    internal void ThrowIfForeignTask(string drive)
+    {
+        DriveTask? task = DriveTask.Current;
+        if (task is null || ReferenceEquals(task.Listener, this))
+        {
+            return;
+        }
+
+        string drives = task.Listener is PilotBase other ? $"drives pilot '{other.Name}'" : "drives no pilot";
+        throw new InvalidOperationException(
+            $"DriveTask '{task.Name}' {drives} but wrote drive '{drive}' of pilot '{Name}': stopping that task would not stop this drive, so the write is refused. Run the movement on pilot '{Name}' (MovementDefinition.Pilot, PilotBase.Bind).");
+    }
+
+    /// <summary>A drive got an output: it is sent a keep-alive every control cycle from now on.</summary>
+    internal void OutputAttached(DObject drive)
+    {
+        lock (GateLock)
+        {
+            Volatile.Write(ref _outputDrives, [.. _outputDrives, drive]);
+        }
+    }
 
     /// <summary>After a write attempt, outside the lock.</summary>
     internal void AfterWrite(bool accepted)
@@ -404,10 +478,11 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     void IDriveTaskListener.OnStarting(DriveTask task)
     {
         ObjectDisposedException.ThrowIf(_disposed, this);
-        if (task.Interval >= Timeout)
+        TimeSpan timeout = Timeout; // read once: the task is watched with the timeout in force now
+        if (task.Interval >= timeout)
         {
             throw new InvalidOperationException(
-                $"Pilot '{Name}': DriveTask '{task.Name}' would tick every {task.Interval.TotalMilliseconds:0.###} ms, but the watchdog's DriveTaskTimeout is {Timeout.TotalMilliseconds:0.###} ms; the interval must be shorter than the timeout, or the watchdog would stop every run.");
+                $"Pilot '{Name}': DriveTask '{task.Name}' would tick every {task.Interval.TotalMilliseconds:0.###} ms, but the watchdog's DriveTaskTimeout is {timeout.TotalMilliseconds:0.###} ms; the interval must be shorter than the timeout, or the watchdog would stop every run.");
         }
 
         lock (GateLock)
@@ -419,10 +494,26 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             }
 
             _current = task;
+            _taskTimeoutNs = DriveClock.ToNanoseconds(timeout);
+            _zeroedForStop = null;
             _writesBlocked = false;
         }
 
         _watchdogWake.Set();
+    }
+
+    void IDriveTaskListener.OnCycle(DriveTask task)
+    {
+        DObject[] outputs = Volatile.Read(ref _outputDrives);
+        if (outputs.Length == 0 || _writesBlocked || !ReferenceEquals(Volatile.Read(ref _current), task))
+        {
+            return;
+        }
+
+        foreach (DObject d in outputs)
+        {
+            d.KeepAlive();
+        }
     }
 
     void IDriveTaskListener.OnStopping(DriveTask task, StopReason reason)
@@ -437,6 +528,10 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             if (ReferenceEquals(_current, task))
             {
                 _writesBlocked = true;
+                if (ReferenceEquals(_zeroedForStop, task))
+                {
+                    return; // DriveStop or the watchdog zeroed everything for this very stop
+                }
             }
         }
 
@@ -450,6 +545,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             if (ReferenceEquals(_current, task))
             {
                 _current = null;
+                _zeroedForStop = null;
                 _writesBlocked = false;
             }
         }
@@ -494,7 +590,19 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             failure = ex;
         }
 
-        task?.StopCore(reason, detail);
+        if (task is not null)
+        {
+            lock (GateLock)
+            {
+                if (ReferenceEquals(_current, task))
+                {
+                    _zeroedForStop = task;
+                }
+            }
+
+            task.StopCore(reason, detail, failure);
+        }
+
         if (failure is not null)
         {
             throw failure;
@@ -503,38 +611,23 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         return true;
     }
 
-    /// <summary>The task driving the pilot and its writers, read together.</summary>
-    private (DriveTask? Task, IDriveWriter[] Writers) Observe()
+    /// <summary>The task driving the pilot, its writers and the timeout it is watched with, read together.</summary>
+    private (DriveTask? Task, IDriveWriter[] Writers, long TimeoutNs) Observe()
     {
         lock (GateLock)
         {
-            return (_current, _writers.ToArray());
+            return (_current, _writers.ToArray(), _current is null ? DriveClock.ToNanoseconds(Timeout) : _taskTimeoutNs);
         }
     }
 
-    /// <summary>Zeroes every writer; a failing writer does not keep the others from being zeroed.</summary>
+    /// <summary>The timeout the watchdog applies now, ns.</summary>
+    private long CurrentTimeoutNs() => Observe().TimeoutNs;
+
+    /// <summary>Zeroes every writer, side by side; a failing or hanging writer does not keep the others from being zeroed.</summary>
     /// <exception cref="AggregateException">Writers that failed, after all were tried.</exception>
     private void ZeroAll()
     {
-        IDriveWriter[] writers;
-        lock (GateLock)
-        {
-            writers = _writers.ToArray();
-        }
-
-        List<Exception>? failures = null;
-        foreach (IDriveWriter w in writers)
-        {
-            try
-            {
-                w.Zero();
-            }
-            catch (Exception ex)
-            {
-                (failures ??= []).Add(new InvalidOperationException($"Pilot '{Name}': drive '{w.Name}' failed to zero: {ex.Message}", ex));
-            }
-        }
-
+        List<Exception>? failures = _lanes.ZeroAll(DriveClock.ToTimeSpan(CurrentTimeoutNs()));
         Interlocked.Increment(ref _zeroings);
         if (failures is not null)
         {
@@ -624,11 +717,10 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>When rule (a) or (b) could first hold, given what is known now.</summary>
     private long NextCheck()
     {
-        long timeoutNs = DriveClock.ToNanoseconds(Timeout);
-        (DriveTask? task, IDriveWriter[] writers) = Observe();
+        (DriveTask? task, IDriveWriter[] writers, long timeoutNs) = Observe();
         if (task is { State: DriveTaskState.Running })
         {
-            return DriveClock.SaturatingAdd(task.LastCycleTimestamp, timeoutNs);
+            return DriveClock.SaturatingAdd(Math.Min(task.LastCycleTimestamp, task.ConditionWatchTimestamp), timeoutNs);
         }
 
         // A writer still non-zero after the watchdog's last stop failed to zero: retry one timeout

@@ -40,15 +40,34 @@ public sealed class DriveStoppedException : OperationCanceledException
     /// <param name="detail">What happened, in words.</param>
     /// <param name="innerException">An exception the movement threw while it was being stopped, if any.</param>
     public DriveStoppedException(string taskName, StopReason reason, string detail, Exception? innerException = null)
-        : base(Describe(taskName, reason, detail), innerException)
+        : this(taskName, reason, detail, innerException, null)
+    {
+    }
+
+    /// <summary>Creates the exception for a stopped task whose drives could not all be zeroed.</summary>
+    /// <param name="taskName">The DriveTask's name.</param>
+    /// <param name="reason">Why it stopped.</param>
+    /// <param name="detail">What happened, in words.</param>
+    /// <param name="innerException">An exception the movement threw while it was being stopped, if any; else the zeroing failure.</param>
+    /// <param name="zeroingFailure">The drives that failed to zero (throwing or hanging), or null when all were zeroed.</param>
+    public DriveStoppedException(string taskName, StopReason reason, string detail, Exception? innerException, AggregateException? zeroingFailure)
+        : base(Describe(taskName, reason, detail, zeroingFailure), innerException ?? zeroingFailure)
     {
         TaskName = taskName;
         Reason = reason;
         Detail = detail;
+        ZeroingFailure = zeroingFailure;
     }
 
     /// <summary>Who stopped the task: <see cref="StopReason.StopRequested"/>, <see cref="StopReason.DriveStop"/> or <see cref="StopReason.Watchdog"/>.</summary>
     public StopReason Reason { get; }
+
+    /// <summary>
+    /// The drives that could not be zeroed when the task stopped (one inner exception each: the
+    /// writer's own exception, or a <see cref="TimeoutException"/> for a writer that hung), or null
+    /// when every drive was zeroed. The stop's <see cref="Reason"/> is kept either way.
+    /// </summary>
+    public AggregateException? ZeroingFailure { get; }
 
     /// <summary>The stopped DriveTask's name.</summary>
     public string TaskName { get; }
@@ -56,16 +75,20 @@ public sealed class DriveStoppedException : OperationCanceledException
     /// <summary>What happened, in words (for the watchdog: how old the last completed cycle was).</summary>
     public string? Detail { get; }
 
-    private static string Describe(string taskName, StopReason reason, string detail)
+    private static string Describe(string taskName, StopReason reason, string detail, AggregateException? zeroingFailure)
     {
         string who = reason switch
         {
             StopReason.Watchdog => "by the SecurityCheck watchdog",
             StopReason.DriveStop => "by DriveStop()",
+            StopReason.ConditionFired => "by its stop condition",
             _ => "by a stop request (stopToken)",
         };
+        string zeroed = zeroingFailure is null
+            ? "the drives were zeroed"
+            : $"ZEROING FAILED: {string.Join(" ", zeroingFailure.InnerExceptions.Select(e => e.Message))} The other drives were zeroed";
         return string.IsNullOrEmpty(detail)
-            ? $"DriveTask '{taskName}' was stopped {who}; the drives were zeroed."
-            : $"DriveTask '{taskName}' was stopped {who}: {detail}; the drives were zeroed.";
+            ? $"DriveTask '{taskName}' was stopped {who}; {zeroed}."
+            : $"DriveTask '{taskName}' was stopped {who}: {detail}; {zeroed}.";
     }
 }

@@ -68,6 +68,10 @@ public sealed partial class DriveTask
                 assigned = id ?? _nextConditionId;
                 _nextConditionId = Math.Max(_nextConditionId, assigned + 1);
                 _conditions.Add(new ConditionEntry(assigned, enumerator));
+                if (Volatile.Read(ref _conditionWatch) == long.MaxValue)
+                {
+                    Volatile.Write(ref _conditionWatch, _hot.Clock.Timestamp); // watched from now: its first poll must complete within the timeout
+                }
                 if (_pollBuffer.Length < _conditions.Count)
                 {
                     Array.Resize(ref _pollBuffer, _conditions.Count * 2);
@@ -221,6 +225,11 @@ public sealed partial class DriveTask
                 }
             }
 
+            if (n == 0)
+            {
+                Volatile.Write(ref _conditionWatch, long.MaxValue); // nothing left to poll: nothing to watch
+            }
+
             return n;
         }
     }
@@ -260,6 +269,18 @@ public sealed partial class DriveTask
         }
 
         _hot.Stats.RecordConditionPoll();
+        lock (_lock)
+        {
+            // Under the lock, so a round that ends as a condition is added cannot hide the new one.
+            bool live = false;
+            foreach (ConditionEntry c in _conditions)
+            {
+                live |= !c.Ended;
+            }
+
+            Volatile.Write(ref _conditionWatch, live ? _hot.Clock.Timestamp : long.MaxValue);
+        }
+
         if (fired != int.MaxValue)
         {
             TryStop(StopReason.ConditionFired, fired, null, $"condition {fired} fired");

@@ -146,6 +146,22 @@ public sealed partial class DriveTask
             return false;
         }
 
+        if (more && _listener is { } listener)
+        {
+            try
+            {
+                listener.OnCycle(this); // the drive outputs' keep-alive, inside the tick
+            }
+            catch (Exception ex)
+            {
+                now = _hot.Clock.Timestamp;
+                RecordTick(k, start - deadline, now - start);
+                TryStop(StopReason.Faulted, -1, ex, $"the drive output's keep-alive failed on tick {k}");
+                now = _hot.Clock.Timestamp;
+                return false;
+            }
+        }
+
         long end = _hot.Clock.Timestamp;
         now = end;
         Volatile.Write(ref _hot.LastCycle, end);

@@ -96,6 +96,15 @@ public sealed partial class DriveTask
     /// <summary>The stop conditions, in registration order. Under <see cref="_lock"/>.</summary>
     private readonly List<ConditionEntry> _conditions = [];
 
+    /// <summary>The drives that could not be zeroed when the task stopped, if any. Under <see cref="_lock"/>.</summary>
+    private AggregateException? _zeroingFailure;
+
+    /// <summary>
+    /// When the stop conditions last completed a poll round (or the first was added); long.MaxValue
+    /// while there is no live condition. The watchdog's rule (a) watches it beside the movement's cycle.
+    /// </summary>
+    private long _conditionWatch = long.MaxValue;
+
     /// <summary>Exceptions that came after the one that decided the outcome. Under <see cref="_lock"/>.</summary>
     private readonly List<Exception> _suppressed = [];
 
@@ -187,7 +196,7 @@ public sealed partial class DriveTask
             _spinNs = chosen is { } c ? DriveClock.ToNanoseconds(c) : 0;
             _defaultSpinNs = chosen is null ? DriveClock.ToNanoseconds(DefaultSpin(interval)) : 0;
         }
-        _logger = options.Logger ?? s_logger;
+        _logger = options.Logger is null ? s_logger : GuardedLogger.Guard(options.Logger);
         _priorityAsked = options.Priority;
         _interrupt = _hot.Clock.CreateSignal();
         _conditionWake = _hot.Clock.CreateSignal();
@@ -204,7 +213,7 @@ public sealed partial class DriveTask
         {
             ArgumentNullException.ThrowIfNull(value);
             s_loggerFactory = value;
-            s_logger = value.CreateLogger("ClumsyCore.DriveTask");
+            s_logger = GuardedLogger.Guard(value.CreateLogger("ClumsyCore.DriveTask"));
         }
     }
 
@@ -298,6 +307,22 @@ public sealed partial class DriveTask
         }
     }
 
+    /// <summary>
+    /// The drives that could not be zeroed when the task stopped (a writer that threw or hung), or
+    /// null. The stop keeps its reason: <see cref="Wait()"/> throws <see cref="DriveStoppedException"/>
+    /// carrying this (or, for a fault, the movement's exception, with this in <see cref="SuppressedExceptions"/>).
+    /// </summary>
+    public AggregateException? ZeroingFailure
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _zeroingFailure;
+            }
+        }
+    }
+
     /// <summary>Exceptions that came after the one that decided the outcome (logged, kept here).</summary>
     public IReadOnlyList<Exception> SuppressedExceptions
     {
@@ -312,6 +337,15 @@ public sealed partial class DriveTask
 
     /// <summary>A snapshot of the tick statistics; cheap, safe during the run (then it may be one tick behind in some of its parts).</summary>
     public DriveTaskStatistics Statistics => _hot.Stats.Snapshot(Volatile.Read(ref _hot.ZeroTicks));
+
+    /// <summary>
+    /// When the stop conditions last completed a poll, on <see cref="Clock"/>; <see cref="long.MaxValue"/>
+    /// while no condition is live (none added, or all ended). For the watchdog's rule (a).
+    /// </summary>
+    internal long ConditionWatchTimestamp => Volatile.Read(ref _conditionWatch);
+
+    /// <summary>The pilot this task drives, or null.</summary>
+    internal IDriveTaskListener? Listener => _listener;
 
     /// <summary>When the last control cycle completed, on <see cref="Clock"/>; the start time before the first.</summary>
     public long LastCycleTimestamp => Volatile.Read(ref _hot.LastCycle);
@@ -450,7 +484,10 @@ public sealed partial class DriveTask
     public Task<int> WaitAsync(CancellationToken cancellationToken = default) => _completion.Task.WaitAsync(cancellationToken);
 
     /// <summary>Stops the task for <paramref name="reason"/>; used by the pilot (DriveStop, watchdog).</summary>
-    internal bool StopCore(StopReason reason, string detail) => TryStop(reason, -1, null, detail);
+    /// <param name="reason">Why.</param>
+    /// <param name="detail">What happened, in words.</param>
+    /// <param name="zeroingFailure">The drives the stopper could not zero, if any: kept with the reason.</param>
+    internal bool StopCore(StopReason reason, string detail, AggregateException? zeroingFailure = null) => TryStop(reason, -1, null, detail, zeroingFailure);
 
     /// <summary>
     /// Grants the default spin if the default spins of the running tasks stay within 10 % of one core
@@ -583,7 +620,7 @@ public sealed partial class DriveTask
     }
 
     /// <summary>Decides the outcome (first caller wins), tells the pilot, wakes the threads.</summary>
-    private bool TryStop(StopReason reason, int stoppedReason, Exception? error, string detail)
+    private bool TryStop(StopReason reason, int stoppedReason, Exception? error, string detail, AggregateException? zeroingFailure = null)
     {
         bool late;
         lock (_lock)
@@ -604,6 +641,7 @@ public sealed partial class DriveTask
                 _stoppedReason = stoppedReason;
                 _error = error is null ? null : ExceptionDispatchInfo.Capture(error);
                 _detail = detail;
+                _zeroingFailure = zeroingFailure;
 
                 // The stopper counts as a worker until the pilot has been told (drives zeroed): the
                 // loop may see Stopping and wind up at once, but the task cannot end before that.
@@ -622,17 +660,17 @@ public sealed partial class DriveTask
             return false;
         }
 
-        if (error is not null)
-        {
-            DriveTaskTelemetry.Failure(_logger, Name, detail, error);
-        }
-
         try
         {
+            // Zero first: nothing, not even a log call, stands between a stop and the zeroing.
             NotifyStopping(reason);
             _interrupt.Set();
             _conditionWake.Set();
             WakeSharedForStop();
+            if (error is not null)
+            {
+                DriveTaskTelemetry.Failure(_logger, Name, detail, error);
+            }
         }
         finally
         {
@@ -642,7 +680,11 @@ public sealed partial class DriveTask
         return true;
     }
 
-    /// <summary>Tells the pilot; a failure to zero the drives becomes the task's fault.</summary>
+    /// <summary>
+    /// Tells the pilot, which zeroes the drives. A failure to zero keeps the stop's reason: it is
+    /// recorded as the task's <see cref="ZeroingFailure"/> (and among the suppressed exceptions), so
+    /// <see cref="Wait()"/> reports both why the task stopped and which drives did not zero.
+    /// </summary>
     private void NotifyStopping(StopReason reason)
     {
         if (_listener is null)
@@ -656,7 +698,14 @@ public sealed partial class DriveTask
         }
         catch (Exception ex)
         {
-            Escalate(ex, "the vehicle failed while the task was stopping");
+            AggregateException failure = ex as AggregateException ?? new AggregateException($"DriveTask '{Name}': the vehicle failed while the task was stopping.", ex);
+            lock (_lock)
+            {
+                _zeroingFailure ??= failure;
+                _suppressed.Add(failure);
+            }
+
+            DriveTaskTelemetry.Failure(_logger, Name, "the vehicle failed to zero its drives while the task was stopping", failure);
         }
     }
 
@@ -771,25 +820,29 @@ public sealed partial class DriveTask
         ExceptionDispatchInfo? error;
         string detail;
         Exception? inner;
+        AggregateException? zeroing;
         lock (_lock)
         {
             reason = _reason;
             code = _stoppedReason;
             error = _error;
             detail = _detail;
-            inner = _suppressed.Count > 0 ? _suppressed[0] : null;
+            zeroing = _zeroingFailure;
+            inner = _suppressed.Find(e => !ReferenceEquals(e, zeroing));
         }
 
         switch (reason)
         {
             case StopReason.Completed:
-            case StopReason.ConditionFired:
+                return code;
+            case StopReason.ConditionFired when zeroing is null:
                 return code;
             case StopReason.Faulted:
                 error!.Throw();
                 return -1;
             default:
-                throw new DriveStoppedException(Name, reason, detail, inner);
+                // An outside stop, or a condition whose stop could not zero every drive: never silent.
+                throw new DriveStoppedException(Name, reason, detail, inner, zeroing);
         }
     }
 }

@@ -14,6 +14,13 @@ internal interface IDriveTaskListener
     void OnStarting(DriveTask task);
 
     /// <summary>
+    /// A control cycle of <paramref name="task"/> completed (its movement's <c>MoveNext()</c> returned
+    /// true), on the movement's thread: the pilot sends its drive outputs a keep-alive. Throwing faults
+    /// the task. Called on every tick: must not allocate or block.
+    /// </summary>
+    void OnCycle(DriveTask task);
+
+    /// <summary>
     /// A stop has been decided, on the thread that decided it, before the loop is woken.
     /// For every reason but <see cref="StopReason.Completed"/> the listener zeroes its drives and
     /// refuses any later write from the task. May be called a second time with

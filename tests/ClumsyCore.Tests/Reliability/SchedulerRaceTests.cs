@@ -110,6 +110,10 @@ public sealed class SchedulerRaceTests
             _stopper.Start();
         }
 
+        public void OnCycle(DriveTask task)
+        {
+        }
+
         public void OnStopping(DriveTask task, StopReason reason)
         {
         }
