@@ -285,7 +285,8 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             _writers.Add(writer);
         }
 
-        _lanes.Add(writer);
+        // A plain DObject is memory only until an output is attached: zeroed on the stopping thread.
+        _lanes.Add(writer, inline: writer is DObject { Output: null });
         _watchdogWake.Set();
     }
 
@@ -453,6 +454,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>A drive got an output: it is sent a keep-alive every control cycle from now on.</summary>
     internal void OutputAttached(DObject drive)
     {
+        _lanes.MoveToLane(drive); // its Zero() now runs the output's code: it may hang
         lock (GateLock)
         {
             Volatile.Write(ref _outputDrives, [.. _outputDrives, drive]);

@@ -1,41 +1,62 @@
 namespace ClumsyCore;
 
 /// <summary>
-/// Zeroes a pilot's writers side by side, each on a thread of its own, and waits for them with a
-/// bound: a writer whose <see cref="IDriveWriter.Zero"/> hangs holds up only its own lane, so every
-/// other writer is still zeroed, and the stopping thread (a <c>Stop()</c>, the watchdog) always
-/// returns within the bound, with the hung writer reported.
+/// Zeroes a pilot's writers side by side and waits for them with a bound: a writer whose
+/// <see cref="IDriveWriter.Zero"/> may run code that is not Clumsy's (a foreign writer, a drive with
+/// an <see cref="IDriveOutput"/>) is zeroed on a thread of its own (a lane), so one that hangs holds
+/// up only its lane, every other writer is still zeroed, and the stopping thread (a <c>Stop()</c>,
+/// the watchdog) always returns within the bound, with the hung writer reported.
 /// </summary>
 /// <remarks>
-/// A lane is a dedicated background thread, created when its writer is registered, that sleeps until
-/// a zeroing is asked for (no pool: a starved thread pool must not delay a stop). A lane still hung
-/// from an earlier zeroing is reported at once and not asked again. Lanes are plain threads, not
-/// participants of a virtual clock: the stopping thread waits for them in real time, during which a
-/// virtual clock stands still. Thread-safe.
+/// A plain <see cref="DObject"/> with no output is memory only and is zeroed on the stopping thread
+/// itself, after the lanes were asked (no thread hop for the common case). A lane is a dedicated
+/// background thread that sleeps until a zeroing is asked for (no pool: a starved thread pool must
+/// not delay a stop). A lane still hung from an earlier zeroing is reported at once and not asked
+/// again. Lanes are plain threads, not participants of a virtual clock: the stopping thread waits
+/// for them in real time, during which a virtual clock stands still. Thread-safe.
 /// </remarks>
 internal sealed class ZeroingLanes : IDisposable
 {
     private readonly string _pilot;
     private readonly Lock _lock = new();
-    private Lane[] _lanes = [];
+    private Entry[] _entries = [];
     private bool _disposed;
 
     /// <summary>Creates the lanes of one pilot.</summary>
     /// <param name="pilot">The pilot's name, for thread names and errors.</param>
     public ZeroingLanes(string pilot) => _pilot = pilot;
 
-    /// <summary>Starts a lane for <paramref name="writer"/>.</summary>
+    /// <summary>Adds <paramref name="writer"/>: zeroed inline when it is memory only, else on a lane of its own.</summary>
     /// <param name="writer">The writer.</param>
-    public void Add(IDriveWriter writer)
+    /// <param name="inline">Whether its <c>Zero()</c> is Clumsy's own memory-only code.</param>
+    public void Add(IDriveWriter writer, bool inline)
     {
-        var lane = new Lane(writer, $"{_pilot}.zero.{writer.Name}");
+        var entry = new Entry(writer);
         lock (_lock)
         {
             ObjectDisposedException.ThrowIf(_disposed, this);
-            _lanes = [.. _lanes, lane];
-        }
+            if (!inline)
+            {
+                entry.Lane = StartLane(writer);
+            }
 
-        lane.Start();
+            _entries = [.. _entries, entry];
+        }
+    }
+
+    /// <summary>From now on <paramref name="writer"/> is zeroed on a lane (it got an output).</summary>
+    /// <param name="writer">A writer added before.</param>
+    public void MoveToLane(IDriveWriter writer)
+    {
+        lock (_lock)
+        {
+            ObjectDisposedException.ThrowIf(_disposed, this);
+            Entry? entry = Array.Find(_entries, e => ReferenceEquals(e.Writer, writer));
+            if (entry is { Lane: null })
+            {
+                Volatile.Write(ref entry.Lane, StartLane(writer));
+            }
+        }
     }
 
     /// <summary>
@@ -47,26 +68,36 @@ internal sealed class ZeroingLanes : IDisposable
     /// <returns>One exception per writer that failed, or null.</returns>
     public List<Exception>? ZeroAll(TimeSpan bound)
     {
-        Lane[] lanes = Volatile.Read(ref _lanes);
-        if (lanes.Length == 0)
+        Entry[] entries = Volatile.Read(ref _entries);
+        if (entries.Length == 0)
         {
             return null;
         }
 
-        var round = new Round(lanes.Length);
+        var round = new Round(entries.Length);
         List<Exception>? failures = null;
-        for (int i = 0; i < lanes.Length; i++)
+        var lanes = new Lane?[entries.Length];
+        for (int i = 0; i < entries.Length; i++)
         {
-            if (!lanes[i].TryPost(round, i))
+            lanes[i] = Volatile.Read(ref entries[i].Lane);
+            if (lanes[i] is { } lane && !lane.TryPost(round, i))
             {
                 round.Skip(i);
                 (failures ??= []).Add(new TimeoutException(
-                    $"Pilot '{_pilot}': drive '{lanes[i].Writer.Name}' is still inside an earlier Zero() that has not returned; it was not zeroed again."));
+                    $"Pilot '{_pilot}': drive '{entries[i].Writer.Name}' is still inside an earlier Zero() that has not returned; it was not zeroed again."));
+            }
+        }
+
+        for (int i = 0; i < entries.Length; i++)
+        {
+            if (lanes[i] is null)
+            {
+                round.Complete(i, ZeroHere(entries[i].Writer));
             }
         }
 
         bool allDone = round.Wait(bound);
-        for (int i = 0; i < lanes.Length; i++)
+        for (int i = 0; i < entries.Length; i++)
         {
             if (round.Skipped(i))
             {
@@ -76,11 +107,11 @@ internal sealed class ZeroingLanes : IDisposable
             if (!allDone && !round.Done(i))
             {
                 (failures ??= []).Add(new TimeoutException(
-                    $"Pilot '{_pilot}': drive '{lanes[i].Writer.Name}' did not finish Zero() within {bound.TotalMilliseconds:0.###} ms; every other drive was still zeroed."));
+                    $"Pilot '{_pilot}': drive '{entries[i].Writer.Name}' did not finish Zero() within {bound.TotalMilliseconds:0.###} ms; every other drive was still zeroed."));
             }
             else if (round.Error(i) is { } error)
             {
-                (failures ??= []).Add(new InvalidOperationException($"Pilot '{_pilot}': drive '{lanes[i].Writer.Name}' failed to zero: {error.Message}", error));
+                (failures ??= []).Add(new InvalidOperationException($"Pilot '{_pilot}': drive '{entries[i].Writer.Name}' failed to zero: {error.Message}", error));
             }
         }
 
@@ -99,7 +130,7 @@ internal sealed class ZeroingLanes : IDisposable
             }
 
             _disposed = true;
-            lanes = _lanes;
+            lanes = [.. _entries.Select(e => e.Lane).OfType<Lane>()];
         }
 
         foreach (Lane lane in lanes)
@@ -113,7 +144,36 @@ internal sealed class ZeroingLanes : IDisposable
         }
     }
 
-    /// <summary>One zeroing of every lane: who has finished, and how.</summary>
+    /// <summary>Zeroes a writer on this thread; returns what it threw.</summary>
+    private static Exception? ZeroHere(IDriveWriter writer)
+    {
+        try
+        {
+            writer.Zero();
+            return null;
+        }
+        catch (Exception ex)
+        {
+            return ex;
+        }
+    }
+
+    private Lane StartLane(IDriveWriter writer)
+    {
+        var lane = new Lane(writer, $"{_pilot}.zero.{writer.Name}");
+        lane.Start();
+        return lane;
+    }
+
+    /// <summary>A writer and, unless it is zeroed inline, its lane.</summary>
+    private sealed class Entry(IDriveWriter writer)
+    {
+        public IDriveWriter Writer { get; } = writer;
+
+        public Lane? Lane;
+    }
+
+    /// <summary>One zeroing of every writer: who has finished, and how.</summary>
     private sealed class Round
     {
         private readonly Exception?[] _errors;
@@ -246,16 +306,7 @@ internal sealed class ZeroingLanes : IDisposable
                 }
 
                 Round round = _round!;
-                Exception? error = null;
-                try
-                {
-                    Writer.Zero();
-                }
-                catch (Exception ex)
-                {
-                    error = ex;
-                }
-
+                Exception? error = ZeroHere(Writer);
                 _round = null;
                 Volatile.Write(ref _busy, 0);
                 round.Complete(_index, error);

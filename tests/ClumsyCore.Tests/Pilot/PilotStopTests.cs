@@ -157,11 +157,16 @@ public sealed class PilotStopTests
         var task = DriveTask.WaitDriveTaskBegin(Bound(pilot, Drive(pilot, 500)), Options(pilot));
         task.DoUntil(FiresAt(2));
 
-        var ex = Assert.Throws<AggregateException>(() => task.Wait());
+        // The condition's stop keeps its reason and carries the zeroing failure (issue 14, defect 8).
+        var ex = Assert.Throws<DriveStoppedException>(() => task.Wait());
 
-        Assert.Contains("brokenlift", ex.InnerExceptions[0].Message, StringComparison.Ordinal);
+        Assert.Equal(StopReason.ConditionFired, ex.Reason);
+        Assert.Equal(StopReason.ConditionFired, task.StopReason);
+        Assert.NotNull(ex.ZeroingFailure);
+        Assert.Contains("brokenlift", ex.ZeroingFailure!.InnerExceptions[0].Message, StringComparison.Ordinal);
+        Assert.Contains("ZEROING FAILED", ex.Message, StringComparison.Ordinal);
         Assert.All(pilot.Writers.OfType<DObject>(), d => Assert.Equal((0.0, 0.0), d.Read()));
-        Assert.Equal(-1, task.stopped_reason);
+        Assert.Equal(1, task.stopped_reason);
 
         var direct = Assert.Throws<AggregateException>(pilot.DriveStop);
         Assert.Contains("brokenlift", direct.Message + direct.InnerExceptions[0].Message, StringComparison.Ordinal);

@@ -272,6 +272,16 @@ public sealed class FaultInjectionTests
             case ExitPath.StopToken or ExitPath.DriveStop or ExitPath.Watchdog when !faultOccurred:
                 Assert.IsType<DriveStoppedException>(thrown);
                 break;
+            case ExitPath.ConditionFired or ExitPath.StopToken or ExitPath.DriveStop or ExitPath.Watchdog when injected.TrueForAll(e => e is IOException):
+                // Only the zeroing failed: the stop keeps its reason and carries the failure (issue 14, defect 8).
+                var stopped = Assert.IsType<DriveStoppedException>(thrown);
+                Assert.Equal(ExpectedReason(path), task.StopReason);
+                Assert.Equal(ExpectedReason(path), stopped.Reason);
+                Assert.NotNull(stopped.ZeroingFailure);
+                Assert.Contains("brokenlink", stopped.ZeroingFailure!.InnerExceptions[0].Message, StringComparison.Ordinal);
+                Assert.Same(stopped.ZeroingFailure, task.ZeroingFailure);
+                Assert.Equal(path == ExitPath.ConditionFired ? 1 : -1, task.stopped_reason);
+                break;
             default:
                 if (faultOccurred)
                 {
@@ -281,6 +291,14 @@ public sealed class FaultInjectionTests
 
                 break;
         }
+
+        static StopReason ExpectedReason(ExitPath p) => p switch
+        {
+            ExitPath.ConditionFired => StopReason.ConditionFired,
+            ExitPath.StopToken => StopReason.StopRequested,
+            ExitPath.DriveStop => StopReason.DriveStop,
+            _ => StopReason.Watchdog,
+        };
 
         if (thrown is not null && thrown is not DriveStoppedException)
         {
