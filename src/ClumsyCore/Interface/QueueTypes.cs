@@ -85,6 +85,12 @@ public sealed class QueueRowInfo
     /// <summary>Why it was skipped, if it was.</summary>
     private string? _skipReason;
 
+    /// <summary>The safety stop that failed the row and halted the queue, if any.</summary>
+    private StopReason? _safetyStop;
+
+    /// <summary>When that safety stop was decided, or -1.</summary>
+    private long _safetyStopTimestamp = -1;
+
     internal QueueRowInfo(int index, string name, IReadOnlyList<QueueAction> actions)
     {
         Index = index;
@@ -198,6 +204,33 @@ public sealed class QueueRowInfo
         }
     }
 
+    /// <summary>
+    /// The safety stop that failed this row and halted the queue (<see cref="StopReason.Watchdog"/>,
+    /// <see cref="StopReason.DriveStop"/>, or the reason of a stop whose drives failed to zero), or null.
+    /// </summary>
+    public StopReason? SafetyStop
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _safetyStop;
+            }
+        }
+    }
+
+    /// <summary>When the safety stop of <see cref="SafetyStop"/> was decided, on the queue's clock; -1 if none.</summary>
+    public long SafetyStopTimestamp
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _safetyStopTimestamp;
+            }
+        }
+    }
+
     /// <summary>Each action's state, in order (a copy).</summary>
     public IReadOnlyList<QueueItemState> ActionStates
     {
@@ -251,6 +284,15 @@ public sealed class QueueRowInfo
                     _actionStates[j] = QueueItemState.Skipped;
                 }
             }
+        }
+    }
+
+    internal void MarkSafetyStop(StopReason reason, long timestamp)
+    {
+        lock (_lock)
+        {
+            _safetyStop = reason;
+            _safetyStopTimestamp = timestamp;
         }
     }
 
