@@ -107,6 +107,20 @@ public sealed class CliTests(ITestOutputHelper output)
         Assert.Contains("cannot be used", stderr, StringComparison.Ordinal);
     }
 
+    [Fact]
+    public void MissionWithByteOrderMark_Runs()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "bom.json");
+        File.WriteAllBytes(path, [0xEF, 0xBB, 0xBF, .. """{ "name": "with BOM", "rows": [ { "name": "r", "actions": [ { "type": "wait", "duration": 100 } ] } ] }"""u8]);
+
+        (int exit, string stdout, string stderr) = Run("--mission", path, "--virtual-time", "--out", Path.Combine(temp.Path, "out"));
+
+        Assert.Equal(string.Empty, stderr);
+        Assert.Equal(0, exit);
+        Assert.Contains("Mission 'with BOM'", stdout, StringComparison.Ordinal);
+    }
+
     private static (int Exit, string Stdout, string Stderr) Run(params string[] args)
     {
         var stdout = new StringWriter();

@@ -173,6 +173,19 @@ public sealed class MissionValidationTests
     }
 
     [Fact]
+    public void ByteOrderMark_Accepted()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "bom.json");
+        File.WriteAllBytes(path, [0xEF, 0xBB, 0xBF, .. Encoding.UTF8.GetBytes(WithAction(GoodLine))]);
+
+        Mission m = MissionLoader.LoadFile(path);
+
+        Assert.Equal("test mission", m.Name);
+        Assert.Equal(2, m.Rows.Count);
+    }
+
+    [Fact]
     public void EveryRepositoryMission_Parses()
     {
         foreach (string file in Directory.GetFiles(MissionTestSupport.MissionsFolder, "*.json"))

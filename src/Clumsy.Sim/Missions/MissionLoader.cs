@@ -132,7 +132,8 @@ internal static class MissionLoader
             throw TooLarge(file, bytes.Length);
         }
 
-        if (bytes.StartsWith("\xEF\xBB\xBF"u8))
+        // The byte order mark EF BB BF. (Not "\xEF\xBB\xBF"u8: a C# string's \x escapes are UTF-16 characters, that literal is 6 bytes.)
+        if (bytes.StartsWith(Utf8Bom))
         {
             bytes = bytes[3..];
         }
@@ -141,6 +142,9 @@ internal static class MissionLoader
         using JsonDocument doc = JsonDocument.Parse(bytes.ToArray(), new JsonDocumentOptions { MaxDepth = MaxDepth + 1 });
         return ReadMission(file, doc.RootElement);
     }
+
+    /// <summary>The UTF-8 byte order mark, skipped at the start of a file.</summary>
+    private static ReadOnlySpan<byte> Utf8Bom => [0xEF, 0xBB, 0xBF];
 
     private static MissionException TooLarge(string file, long length) =>
         new(file, MissionLocation.File, string.Create(CultureInfo.InvariantCulture, $"the file is {length} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
