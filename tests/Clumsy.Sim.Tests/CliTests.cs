@@ -121,6 +121,47 @@ public sealed class CliTests(ITestOutputHelper output)
         Assert.Contains("Mission 'with BOM'", stdout, StringComparison.Ordinal);
     }
 
+    /// <summary>Case name; the mission file's bytes (null: the case names the path itself); a fragment of the one line on stderr.</summary>
+    public static TheoryData<string, byte[]?, string> BadInput => new()
+    {
+        { "invalid UTF-8", [.. """{ "name": "Stra"""u8, 0xDF, .. """e", "rows": [] }"""u8], "line 1, position 16: the file is not valid UTF-8 (byte 0xDF); save it as UTF-8." },
+        { "lone surrogate", """{ "name": "m\uD800", "rows": [] }"""u8.ToArray(), "line 1, position 11: a string contains \\uD800, half of a surrogate pair without its other half" },
+    };
+
+    [Theory]
+    [MemberData(nameof(BadInput))]
+    public void BadMissionInput_ExitTwo_OneLineNamingTheFile_NoStackTrace(string name, byte[]? content, string fragment)
+    {
+        if (name == "/dev/zero" && !OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        using var temp = new TempFolder();
+        string path = name switch
+        {
+            "/dev/zero" => "/dev/zero",
+            "directory" => Directory.CreateDirectory(Path.Combine(temp.Path, "a-folder")).FullName,
+            _ => Path.Combine(temp.Path, "bad.json"),
+        };
+        if (content is not null)
+        {
+            File.WriteAllBytes(path, content);
+        }
+
+        string outDir = Path.Combine(temp.Path, "out");
+
+        (int exit, string stdout, string stderr) = Run("--mission", path, "--virtual-time", "--out", outDir);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.StartsWith($"Mission '{path}'", stderr, StringComparison.Ordinal);
+        Assert.Contains(fragment, stderr, StringComparison.Ordinal);
+        Assert.Single(stderr.Split('\n', StringSplitOptions.RemoveEmptyEntries));
+        Assert.False(Directory.Exists(outDir));
+    }
+
     private static (int Exit, string Stdout, string Stderr) Run(params string[] args)
     {
         var stdout = new StringWriter();

@@ -58,6 +58,8 @@ public sealed class MissionValidationTests
         { "start not finite", WithTop("\n  \"start\": { \"x\": 1e400 },"), null, null, "start.x", "is not a finite number" },
         { "obstacle radius", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 0 } ],"), null, null, "obstacles[0].radius", "positive" },
         { "obstacle disappears before it appears", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 100, \"appearAt\": 5000, \"disappearAt\": 4000 } ],"), null, null, "obstacles[0].disappearAt", "is not after appearAt" },
+        { "string with a lone surrogate escape", """{ "name": "m\uD800", "rows": [] }""", null, null, null, "line 1, position 11: a string contains \\uD800, half of a surrogate pair without its other half" },
+        { "key with a lone surrogate escape", """{ "name": "m", "rows\uDC00": [] }""", null, null, null, "line 1, position 16: a string contains \\uDC00, half of a surrogate pair without its other half" },
         { "root not an object", "[1, 2, 3]", null, null, null, "the mission must be a JSON object" },
         { "empty file", "   \n", null, null, null, "the file is empty" },
     };
@@ -183,6 +185,32 @@ public sealed class MissionValidationTests
 
         Assert.Equal("test mission", m.Name);
         Assert.Equal(2, m.Rows.Count);
+    }
+
+    [Fact]
+    public void SurrogatePairEscape_AndEscapedBackslash_Accepted()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("ok.json", """{ "name": "smile \uD83D\uDE00, path C:\\uD800", "rows": [ { "actions": [ { "type": "wait", "duration": 1 } ] } ] }""");
+
+        Mission m = MissionLoader.LoadFile(path);
+
+        Assert.Equal("smile \U0001F600, path C:\\uD800", m.Name);
+    }
+
+    [Fact]
+    public void InvalidUtf8_RefusedWithLineAndPosition()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "latin1.json");
+        File.WriteAllBytes(path, [.. "{\n  \"name\": \"Stra"u8, 0xDF, .. "e\",\n  \"rows\": []\n}\n"u8]); // "Straße" saved as Latin-1
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Equal(2, ex.Line);
+        Assert.Equal(16, ex.Position);
+        Assert.Equal($"Mission '{path}', line 2, position 16: the file is not valid UTF-8 (byte 0xDF); save it as UTF-8.", ex.Message);
+        AssertNothingMoved(runner, outDir, "invalid UTF-8");
     }
 
     [Fact]

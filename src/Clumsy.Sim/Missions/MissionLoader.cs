@@ -1,12 +1,14 @@
 using System.Globalization;
 using System.Reflection;
+using System.Text;
 using System.Text.Json;
+using System.Text.Unicode;
 
 namespace Clumsy.Sim.Missions;
 
 /// <summary>
-/// Reads a mission file (JSON) strictly into a <see cref="Mission"/>: size limit, syntax with line
-/// and position, nesting depth, then every object with its known keys, types and ranges. The first
+/// Reads a mission file (JSON) strictly into a <see cref="Mission"/>: size limit, UTF-8, syntax with
+/// line and position, nesting depth, strings that are valid Unicode, then every object with its known keys, types and ranges. The first
 /// problem found is thrown as one <see cref="MissionException"/>.
 /// </summary>
 /// <remarks>
@@ -138,6 +140,7 @@ internal static class MissionLoader
             bytes = bytes[3..];
         }
 
+        CheckUtf8(file, bytes);
         CheckSyntaxAndDepth(file, bytes);
         using JsonDocument doc = JsonDocument.Parse(bytes.ToArray(), new JsonDocumentOptions { MaxDepth = MaxDepth + 1 });
         return ReadMission(file, doc.RootElement);
@@ -149,7 +152,23 @@ internal static class MissionLoader
     private static MissionException TooLarge(string file, long length) =>
         new(file, MissionLocation.File, string.Create(CultureInfo.InvariantCulture, $"the file is {length} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
 
-    /// <summary>One pass of the reader: malformed JSON and too deep nesting, with line and position.</summary>
+    /// <summary>Bytes that are not UTF-8 (a file saved as Latin-1, say), with line and position of the first.</summary>
+    private static void CheckUtf8(string file, ReadOnlySpan<byte> bytes)
+    {
+        if (Utf8.IsValid(bytes))
+        {
+            return;
+        }
+
+        // Decoding stops at the first invalid byte; one char per byte is always room enough.
+        _ = Utf8.ToUtf16(bytes, new char[bytes.Length], out int valid, out _, replaceInvalidSequences: false);
+        throw new MissionException(file, At(bytes, valid), Invariant($"the file is not valid UTF-8 (byte 0x{bytes[valid]:X2}); save it as UTF-8"));
+    }
+
+    /// <summary>
+    /// One pass of the reader: malformed JSON, too deep nesting, and strings (values and keys) with a
+    /// <c>\u</c> escape of half a surrogate pair, which cannot be read as text; with line and position.
+    /// </summary>
     private static void CheckSyntaxAndDepth(string file, ReadOnlySpan<byte> bytes)
     {
         if (bytes.Trim(" \t\r\n"u8).IsEmpty)
@@ -164,11 +183,15 @@ internal static class MissionLoader
             {
                 if (reader.TokenType is JsonTokenType.StartObject or JsonTokenType.StartArray && reader.CurrentDepth >= MaxDepth)
                 {
-                    (long line, long position) = LineAndPosition(bytes, reader.TokenStartIndex);
+                    throw new MissionException(file, At(bytes, reader.TokenStartIndex), Invariant($"objects and arrays are nested deeper than {MaxDepth} levels"));
+                }
+
+                if (reader.TokenType is JsonTokenType.String or JsonTokenType.PropertyName && reader.ValueIsEscaped && LoneSurrogate(reader.ValueSpan) is string escape)
+                {
                     throw new MissionException(
                         file,
-                        new MissionLocation(Line: line, Position: position),
-                        string.Create(CultureInfo.InvariantCulture, $"objects and arrays are nested deeper than {MaxDepth} levels"));
+                        At(bytes, reader.TokenStartIndex),
+                        $"a string contains {escape}, half of a surrogate pair without its other half (a \\uD800-\\uDBFF escape must be followed by a \\uDC00-\\uDFFF one)");
                 }
             }
         }
@@ -189,13 +212,52 @@ internal static class MissionLoader
         return (at > 0 ? message[..at] : message).TrimEnd(' ', '.', '|');
     }
 
-    private static (long Line, long Position) LineAndPosition(ReadOnlySpan<byte> bytes, long index)
+    /// <summary>The line and position (1-based) of byte <paramref name="index"/>.</summary>
+    private static MissionLocation At(ReadOnlySpan<byte> bytes, long index)
     {
         ReadOnlySpan<byte> before = bytes[..(int)index];
         int lastNewline = before.LastIndexOf((byte)'\n');
         long line = before.Count((byte)'\n') + 1;
-        return (line, index - lastNewline);
+        return new MissionLocation(Line: line, Position: index - lastNewline);
     }
+
+    /// <summary>The first <c>\uXXXX</c> escape in a string's raw (escaped) text that is half a surrogate pair without its other half, or null.</summary>
+    private static string? LoneSurrogate(ReadOnlySpan<byte> raw)
+    {
+        for (int i = 0; i < raw.Length - 1; i++)
+        {
+            if (raw[i] != (byte)'\\')
+            {
+                continue;
+            }
+
+            if (raw[i + 1] != (byte)'u')
+            {
+                i++; // \\, \", \n, …: the escaped character does not start another escape
+                continue;
+            }
+
+            char unit = Escaped(raw, i);
+            if (!char.IsSurrogate(unit))
+            {
+                i += 5;
+            }
+            else if (char.IsHighSurrogate(unit) && i + 12 <= raw.Length && raw[i + 6] == (byte)'\\' && raw[i + 7] == (byte)'u' && char.IsLowSurrogate(Escaped(raw, i + 6)))
+            {
+                i += 11; // a whole pair
+            }
+            else
+            {
+                return Encoding.ASCII.GetString(raw.Slice(i, 6));
+            }
+        }
+
+        return null;
+    }
+
+    /// <summary>The UTF-16 unit of the <c>\uXXXX</c> escape at <paramref name="at"/> (the reader has checked that four hex digits follow).</summary>
+    private static char Escaped(ReadOnlySpan<byte> raw, int at) =>
+        (char)int.Parse(raw.Slice(at + 2, 4), NumberStyles.AllowHexSpecifier, CultureInfo.InvariantCulture);
 
     private static Mission ReadMission(string file, JsonElement root)
     {
