@@ -214,6 +214,68 @@ public sealed class MissionValidationTests
     }
 
     [Fact]
+    public void DevZero_RefusedAfterReadingOneMiB()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return; // /dev/zero: a file without a length that never ends
+        }
+
+        using var temp = new TempFolder();
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, "/dev/zero");
+
+        Assert.Equal("Mission '/dev/zero': the file is larger than 1048576 bytes; a mission file may be at most 1048576 bytes (1 MiB).", ex.Message);
+        AssertNothingMoved(runner, outDir, "/dev/zero");
+    }
+
+    [Fact]
+    public void EndlessFifo_RefusedAfterReadingOneMiB()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        using var temp = new TempFolder();
+        string fifo = Path.Combine(temp.Path, "mission.fifo");
+        using (var mkfifo = System.Diagnostics.Process.Start("mkfifo", [fifo]))
+        {
+            mkfifo.WaitForExit();
+            Assert.Equal(0, mkfifo.ExitCode);
+        }
+
+        // The writer writes until the reader closes its end (then a write fails with EPIPE).
+        long written = 0;
+        var writer = new Thread(() =>
+        {
+            byte[] chunk = Encoding.ASCII.GetBytes(new string(' ', 65_536));
+            try
+            {
+                using var stream = new FileStream(fifo, FileMode.Open, FileAccess.Write);
+                while (true)
+                {
+                    stream.Write(chunk);
+                    written += chunk.Length;
+                }
+            }
+            catch (IOException)
+            {
+                // The reader has gone: what the test waits for.
+            }
+        })
+        { IsBackground = true };
+        writer.Start();
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, fifo);
+        writer.Join();
+
+        Assert.Contains("the file is larger than 1048576 bytes", ex.Message, StringComparison.Ordinal);
+        Assert.True(written < 4 * MissionLoader.MaxBytes, $"{written} bytes were taken from the FIFO");
+        AssertNothingMoved(runner, outDir, "FIFO");
+    }
+
+    [Fact]
     public void EveryRepositoryMission_Parses()
     {
         foreach (string file in Directory.GetFiles(MissionTestSupport.MissionsFolder, "*.json"))

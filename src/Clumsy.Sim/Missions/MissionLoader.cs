@@ -83,28 +83,35 @@ internal static class MissionLoader
     public static Mission LoadFile(string path)
     {
         ArgumentException.ThrowIfNullOrWhiteSpace(path);
-        byte[] bytes;
+        return Parse(path, ReadBounded(path));
+    }
+
+    /// <summary>
+    /// Reads the file, but never more than <see cref="MaxBytes"/> + 1 bytes: its length is not trusted,
+    /// since a device (<c>/dev/zero</c>), a FIFO or a file still being written has none or another.
+    /// </summary>
+    private static byte[] ReadBounded(string path)
+    {
         try
         {
-            var info = new FileInfo(path);
-            if (!info.Exists)
+            using var stream = new FileStream(path, new FileStreamOptions { Mode = FileMode.Open, Access = FileAccess.Read, Share = FileShare.ReadWrite | FileShare.Delete, BufferSize = 0 });
+            byte[] buffer = new byte[MaxBytes + 1];
+            int length = stream.ReadAtLeast(buffer, buffer.Length, throwOnEndOfStream: false);
+            if (length > MaxBytes)
             {
-                throw new MissionException(path, MissionLocation.File, "the file does not exist");
+                throw TooLarge(path, Invariant($"larger than {MaxBytes}"));
             }
 
-            if (info.Length > MaxBytes)
-            {
-                throw TooLarge(path, info.Length);
-            }
-
-            bytes = File.ReadAllBytes(path);
+            return buffer[..length];
+        }
+        catch (Exception ex) when (ex is FileNotFoundException or DirectoryNotFoundException)
+        {
+            throw new MissionException(path, MissionLocation.File, "the file does not exist", ex);
         }
         catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
         {
             throw new MissionException(path, MissionLocation.File, $"the file cannot be read ({ex.Message})", ex);
         }
-
-        return Parse(path, bytes);
     }
 
     /// <summary>Reads the embedded default mission.</summary>
@@ -131,7 +138,7 @@ internal static class MissionLoader
     {
         if (bytes.Length > MaxBytes)
         {
-            throw TooLarge(file, bytes.Length);
+            throw TooLarge(file, Invariant($"{bytes.Length}"));
         }
 
         // The byte order mark EF BB BF. (Not "\xEF\xBB\xBF"u8: a C# string's \x escapes are UTF-16 characters, that literal is 6 bytes.)
@@ -149,8 +156,9 @@ internal static class MissionLoader
     /// <summary>The UTF-8 byte order mark, skipped at the start of a file.</summary>
     private static ReadOnlySpan<byte> Utf8Bom => [0xEF, 0xBB, 0xBF];
 
-    private static MissionException TooLarge(string file, long length) =>
-        new(file, MissionLocation.File, string.Create(CultureInfo.InvariantCulture, $"the file is {length} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
+    /// <summary>The file is too large: it is <paramref name="size"/> bytes ("2000000", "larger than 1048576").</summary>
+    private static MissionException TooLarge(string file, string size) =>
+        new(file, MissionLocation.File, Invariant($"the file is {size} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
 
     /// <summary>Bytes that are not UTF-8 (a file saved as Latin-1, say), with line and position of the first.</summary>
     private static void CheckUtf8(string file, ReadOnlySpan<byte> bytes)
