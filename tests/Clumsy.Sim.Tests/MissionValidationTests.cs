@@ -276,6 +276,18 @@ public sealed class MissionValidationTests
     }
 
     [Fact]
+    public void Directory_SaysItIsADirectory()
+    {
+        using var temp = new TempFolder();
+        string path = Directory.CreateDirectory(Path.Combine(temp.Path, "missions.json")).FullName;
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Equal($"Mission '{path}': it is a directory, not a file; give the path of a mission file (JSON).", ex.Message);
+        AssertNothingMoved(runner, outDir, "directory");
+    }
+
+    [Fact]
     public void EveryRepositoryMission_Parses()
     {
         foreach (string file in Directory.GetFiles(MissionTestSupport.MissionsFolder, "*.json"))

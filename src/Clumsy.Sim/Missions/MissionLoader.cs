@@ -79,7 +79,7 @@ internal static class MissionLoader
     /// <summary>Reads and checks the mission file at <paramref name="path"/>.</summary>
     /// <param name="path">The file.</param>
     /// <returns>The mission.</returns>
-    /// <exception cref="MissionException">The file is missing, unreadable, too large or wrong.</exception>
+    /// <exception cref="MissionException">The file is missing, a directory, unreadable, too large or wrong.</exception>
     public static Mission LoadFile(string path)
     {
         ArgumentException.ThrowIfNullOrWhiteSpace(path);
@@ -92,6 +92,11 @@ internal static class MissionLoader
     /// </summary>
     private static byte[] ReadBounded(string path)
     {
+        if (Directory.Exists(path))
+        {
+            throw new MissionException(path, MissionLocation.File, "it is a directory, not a file; give the path of a mission file (JSON)");
+        }
+
         try
         {
             using var stream = new FileStream(path, new FileStreamOptions { Mode = FileMode.Open, Access = FileAccess.Read, Share = FileShare.ReadWrite | FileShare.Delete, BufferSize = 0 });
