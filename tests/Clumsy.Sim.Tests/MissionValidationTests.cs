@@ -58,6 +58,12 @@ public sealed class MissionValidationTests
         { "start not finite", WithTop("\n  \"start\": { \"x\": 1e400 },"), null, null, "start.x", "is not a finite number" },
         { "obstacle radius", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 0 } ],"), null, null, "obstacles[0].radius", "positive" },
         { "obstacle disappears before it appears", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 100, \"appearAt\": 5000, \"disappearAt\": 4000 } ],"), null, null, "obstacles[0].disappearAt", "is not after appearAt" },
+        { "line coordinates whose difference overflows", WithAction("""{ "type": "line", "srcX": -1e308, "srcY": 0, "dstX": 1e308, "dstY": 0, "basespeed": 600 }"""), 1, 1, "srcX", "-1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "line dst beyond the coordinate bound", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 1e308, "basespeed": 600 }"""), 1, 1, "dstY", "1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "obstacle x beyond the coordinate bound", WithTop("\n  \"obstacles\": [ { \"x\": -1e308, \"y\": 2, \"radius\": 100 } ],"), null, null, "obstacles[0].x", "-1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "obstacle y beyond the coordinate bound", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 1e308, \"radius\": 100 } ],"), null, null, "obstacles[0].y", "1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "obstacle radius beyond the coordinate bound", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 1e308 } ],"), null, null, "obstacles[0].radius", "1E+308 is out of range; it must be a positive number of mm, at most 1000000000" },
+        { "start beyond the coordinate bound", WithTop("\n  \"start\": { \"x\": -1e308 },"), null, null, "start.x", "StartX = -1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
         { "string with a lone surrogate escape", """{ "name": "m\uD800", "rows": [] }""", null, null, null, "line 1, position 11: a string contains \\uD800, half of a surrogate pair without its other half" },
         { "key with a lone surrogate escape", """{ "name": "m", "rows\uDC00": [] }""", null, null, null, "line 1, position 16: a string contains \\uDC00, half of a surrogate pair without its other half" },
         { "root not an object", "[1, 2, 3]", null, null, null, "the mission must be a JSON object" },
@@ -285,6 +291,24 @@ public sealed class MissionValidationTests
 
         Assert.Equal($"Mission '{path}': it is a directory, not a file; give the path of a mission file (JSON).", ex.Message);
         AssertNothingMoved(runner, outDir, "directory");
+    }
+
+    [Fact]
+    public void CoordinatesAtTheBound_Drive()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("far.json", """
+            {
+              "name": "at the edge of the world",
+              "start": { "x": -1e9, "y": 1e9 },
+              "obstacles": [ { "x": 1e9, "y": -1e9, "radius": 1e9 } ],
+              "rows": [ { "name": "far", "actions": [ { "type": "line", "srcX": -1e9, "srcY": 1e9, "dstX": -999998000, "dstY": 1e9, "basespeed": 600 } ] } ]
+            }
+            """);
+
+        (MissionResult result, _, _) = MissionTestSupport.RunVirtual(path, temp);
+
+        Assert.Equal(0, result.ExitCode);
     }
 
     [Fact]

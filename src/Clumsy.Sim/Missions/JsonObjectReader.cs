@@ -86,6 +86,14 @@ internal sealed class JsonObjectReader
         return v;
     }
 
+    /// <summary>A required number within [<paramref name="min"/>, <paramref name="max"/>].</summary>
+    /// <param name="name">The key.</param>
+    /// <param name="min">Smallest allowed.</param>
+    /// <param name="max">Largest allowed.</param>
+    /// <param name="unit">The unit, for the message.</param>
+    /// <returns>The value.</returns>
+    public double Number(string name, double min, double max, string unit) => OptionalNumber(name, min, max, unit) ?? throw Missing(name, "a number");
+
     /// <summary>An optional number within [<paramref name="min"/>, <paramref name="max"/>].</summary>
     /// <param name="name">The key.</param>
     /// <param name="min">Smallest allowed.</param>

@@ -23,6 +23,15 @@ internal static class MissionLoader
     /// <summary>The deepest nesting of objects and arrays accepted (the format itself needs 6).</summary>
     public const int MaxDepth = 16;
 
+    /// <summary>
+    /// The largest absolute coordinate accepted, mm (1000 km): for line ends and obstacle centres, and
+    /// as the largest obstacle radius; the same bound <see cref="SimulatedVehicleOptions"/> puts on the
+    /// start pose. Within it every difference, length and distance the control loop computes is finite
+    /// and still resolves far below a millimetre; a bare "finite" would let ±1e308 through, whose
+    /// difference overflows to infinity on the first tick.
+    /// </summary>
+    public const double MaxCoordinate = 1e9;
+
     /// <summary>The name the embedded default mission goes by in messages.</summary>
     public const string DefaultMissionName = "(embedded) warehouse-loop.json";
 
@@ -354,12 +363,12 @@ internal static class MissionLoader
             MissionLocation where = MissionLocation.File.Child("obstacles").Child(string.Create(CultureInfo.InvariantCulture, $"[{i}]"));
             var r = new JsonObjectReader(file, where, items[i], "an obstacle", s_obstacleKeys);
             string name = r.OptionalString("name") ?? string.Create(CultureInfo.InvariantCulture, $"obstacle {i}");
-            double x = r.Number("x");
-            double y = r.Number("y");
+            double x = Coordinate(r, "x");
+            double y = Coordinate(r, "y");
             double radius = r.Number("radius");
-            if (!(radius > 0))
+            if (!(radius > 0 && radius <= MaxCoordinate))
             {
-                throw r.FieldError("radius", string.Create(CultureInfo.InvariantCulture, $"{radius} is out of range; it must be a positive number of mm"));
+                throw r.FieldError("radius", Invariant($"{radius} is out of range; it must be a positive number of mm, at most {MaxCoordinate}"));
             }
 
             double appear = r.OptionalNumber("appearAt", 0, 86_400_000, "ms") ?? 0;
@@ -454,10 +463,10 @@ internal static class MissionLoader
 
     private static LineAction ReadLine(string file, JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)
     {
-        double sx = r.Number("srcX");
-        double sy = r.Number("srcY");
-        double dx = r.Number("dstX");
-        double dy = r.Number("dstY");
+        double sx = Coordinate(r, "srcX");
+        double sy = Coordinate(r, "srcY");
+        double dx = Coordinate(r, "dstX");
+        double dy = Coordinate(r, "dstY");
         double speed = r.Number("basespeed");
         ObstacleRecovery? recovery = null;
         if (r.OptionalElement("onObstacle") is JsonElement onObstacle)
@@ -551,6 +560,9 @@ internal static class MissionLoader
 
         return list;
     }
+
+    /// <summary>A required coordinate, mm, within ±<see cref="MaxCoordinate"/>.</summary>
+    private static double Coordinate(JsonObjectReader r, string name) => r.Number(name, -MaxCoordinate, MaxCoordinate, "mm");
 
     private static string Invariant(FormattableString s) => s.ToString(CultureInfo.InvariantCulture);
 }
