@@ -164,6 +164,27 @@ public sealed class CliTests(ITestOutputHelper output)
         Assert.False(Directory.Exists(outDir));
     }
 
+    [Fact]
+    public void OutputFolderNotWritable_ExitTwo_BeforeAnythingMoves()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        // A folder that exists but where no file can be created, even by root (tests may run as root, which ignores file modes).
+        const string folder = "/sys/kernel";
+        Assert.True(Directory.Exists(folder));
+
+        (int exit, string stdout, string stderr) = Run("--virtual-time", "--out", folder);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout); // no header: the mission did not start
+        Assert.StartsWith($"The output folder '{folder}' cannot be used: no file can be written in it (", stderr, StringComparison.Ordinal);
+        Assert.EndsWith("); nothing was run." + Environment.NewLine, stderr, StringComparison.Ordinal);
+    }
+
     private static (int Exit, string Stdout, string Stderr) Run(params string[] args)
     {
         var stdout = new StringWriter();

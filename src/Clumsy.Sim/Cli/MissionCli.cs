@@ -75,7 +75,7 @@ internal static class MissionCli
             }
             catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
             {
-                error.WriteLine($"The output folder '{options.OutputDirectory}' cannot be used: {ex.Message}");
+                error.WriteLine($"The output folder '{options.OutputDirectory}' cannot be used: {ex.Message.TrimEnd('.')}; nothing was run.");
                 return UsageError;
             }
         });

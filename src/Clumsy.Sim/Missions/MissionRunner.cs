@@ -13,7 +13,9 @@ namespace Clumsy.Sim.Missions;
 /// <remarks>
 /// <para><b>Before anything moves.</b> The whole mission is parsed and checked and every movement
 /// and condition constructed (so their own parameter checks run) before the first DriveTask starts
-/// and before the output folder is touched; a bad mission throws <see cref="MissionException"/>.</para>
+/// and before the output folder is touched; a bad mission throws <see cref="MissionException"/>. Then
+/// the output folder is created and a probe file written in it and deleted, so that a folder the
+/// files cannot be written to is refused (<see cref="IOException"/>) still before anything moves.</para>
 /// <para><b>Time.</b> In real time the mission takes as long as it takes; in virtual time
 /// (<see cref="MissionRunOptions.VirtualTime"/>) it runs as fast as the CPU allows, and the same seed
 /// gives the same <c>run.jsonl</c> byte for byte. The calling thread takes part in the virtual clock
@@ -56,13 +58,14 @@ public sealed class MissionRunner
     /// <param name="output">Where progress and the summary go.</param>
     /// <returns>The outcome.</returns>
     /// <exception cref="MissionException">The mission file was refused; nothing moved and nothing was written.</exception>
-    /// <exception cref="IOException">The output folder could not be created (before anything moved).</exception>
+    /// <exception cref="IOException">The output folder could not be created or written (before anything moved).</exception>
+    /// <exception cref="UnauthorizedAccessException">The output folder may not be created (before anything moved).</exception>
     public static MissionResult Run(MissionRunOptions options, TextWriter output) => new MissionRunner(options, output).Run();
 
     /// <summary>Reads, checks and runs the mission, prints the summary and writes the output files.</summary>
     /// <returns>The outcome; <see cref="MissionResult.ExitCode"/> is 0 only when every row is Done.</returns>
     /// <exception cref="MissionException">The mission file was refused; nothing moved and nothing was written.</exception>
-    /// <exception cref="IOException">The output folder could not be created (before anything moved).</exception>
+    /// <exception cref="IOException">The output folder could not be created or written (before anything moved).</exception>
     /// <exception cref="UnauthorizedAccessException">The output folder may not be created (before anything moved).</exception>
     /// <exception cref="InvalidOperationException">The runner has already run.</exception>
     public MissionResult Run()
@@ -87,7 +90,7 @@ public sealed class MissionRunner
             var recorder = new RunRecorder(vehicle, clock.Timestamp);
             _executor = new MissionExecutor(mission, vehicle, recorder);
             _executor.Validate();
-            Directory.CreateDirectory(_options.OutputDirectory);
+            PrepareOutputFolder(_options.OutputDirectory);
             WriteHeader(mission);
             outcome = RunQueue(mission, vehicle, recorder, _executor);
         }
@@ -112,6 +115,31 @@ public sealed class MissionRunner
         var facts = new SummaryFacts(wall.Elapsed, outcome.Recorder.TickCount, outcome.Odometer, outcome.Collided, outcome.MinClearance, outcome.StopReason, problems);
         MissionSummary.Write(_output, mission, _options, result, facts);
         return result;
+    }
+
+    /// <summary>
+    /// Creates the output folder and proves that files can be written in it by writing and deleting a
+    /// probe file, so that a folder that exists but is read-only is refused now rather than when the
+    /// mission has driven.
+    /// </summary>
+    /// <exception cref="IOException">The folder cannot be created, or no file can be written in it.</exception>
+    /// <exception cref="UnauthorizedAccessException">The folder may not be created.</exception>
+    private static void PrepareOutputFolder(string folder)
+    {
+        Directory.CreateDirectory(folder);
+        string probe = Path.Combine(folder, string.Create(CultureInfo.InvariantCulture, $".clumsy-write-probe-{Environment.ProcessId}-{Guid.NewGuid():N}"));
+        try
+        {
+            using (var stream = new FileStream(probe, FileMode.CreateNew, FileAccess.Write, FileShare.None, bufferSize: 1, FileOptions.DeleteOnClose))
+            {
+                stream.WriteByte(0);
+                stream.Flush(flushToDisk: true);
+            }
+        }
+        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
+        {
+            throw new IOException($"no file can be written in it ({ex.Message.TrimEnd('.')})", ex);
+        }
     }
 
     private void WriteHeader(Mission mission)
