@@ -107,6 +107,22 @@ public sealed class CliTests(ITestOutputHelper output)
         Assert.Contains("cannot be used", stderr, StringComparison.Ordinal);
     }
 
+    [Theory]
+    [InlineData("abc")]
+    [InlineData("1.5")]
+    [InlineData("99999999999")]
+    public void Seed_NotAnInteger_PlainMessage(string value)
+    {
+        (int exit, string stdout, string stderr) = Run("--seed", value);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.StartsWith($"--seed must be an integer from -2147483648 to 2147483647; '{value}' is not.", stderr, StringComparison.Ordinal);
+        Assert.DoesNotContain("System.", stderr, StringComparison.Ordinal);
+        Assert.DoesNotContain("Int32", stderr, StringComparison.Ordinal);
+    }
+
     [Fact]
     public void MissionWithByteOrderMark_Runs()
     {

@@ -1,4 +1,6 @@
 using System.CommandLine;
+using System.CommandLine.Parsing;
+using System.Globalization;
 using Clumsy.Sim.Missions;
 
 namespace Clumsy.Sim.Cli;
@@ -36,6 +38,7 @@ internal static class MissionCli
         {
             Description = "Override the mission's vehicle seed (sensor noise).",
             HelpName = "N",
+            CustomParser = ParseSeed,
         };
         var outDir = new Option<DirectoryInfo>("--out", "-o")
         {
@@ -83,7 +86,7 @@ internal static class MissionCli
         ParseResult result = root.Parse(args);
         if (result.Errors.Count > 0)
         {
-            foreach (System.CommandLine.Parsing.ParseError e in result.Errors)
+            foreach (ParseError e in result.Errors)
             {
                 error.WriteLine(e.Message);
             }
@@ -99,5 +102,26 @@ internal static class MissionCli
             EnableDefaultExceptionHandler = false,
             ProcessTerminationTimeout = null,
         });
+    }
+
+    /// <summary>
+    /// <c>--seed</c>: a whole number in the range of <see cref="int"/>, with a plain message otherwise
+    /// (System.CommandLine's own names the .NET type, <c>System.Nullable`1[System.Int32]</c>).
+    /// </summary>
+    private static int? ParseSeed(ArgumentResult result)
+    {
+        if (result.Tokens.Count == 0)
+        {
+            return null; // System.CommandLine reports the missing value itself
+        }
+
+        string text = result.Tokens[^1].Value;
+        if (int.TryParse(text, NumberStyles.AllowLeadingSign, CultureInfo.InvariantCulture, out int seed))
+        {
+            return seed;
+        }
+
+        result.AddError(string.Create(CultureInfo.InvariantCulture, $"--seed must be an integer from {int.MinValue} to {int.MaxValue}; '{text}' is not."));
+        return null;
     }
 }
