@@ -1,3 +1,4 @@
+using System.Diagnostics;
 using System.Diagnostics.CodeAnalysis;
 using System.Text;
 using System.Text.Json;
@@ -373,6 +374,51 @@ public sealed class ConfigurationTests : IDisposable
         AssertProblem(ex, "", "1048577 bytes", "limit of 1048576 bytes (1 MiB)");
     }
 
+    [Fact]
+    public void FromFile_DevZero_RefusedForSizeAfterOneMiB()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return; // /dev/zero: says it is 0 bytes long and never ends
+        }
+
+        ConfigurationException ex = AssertPathRefused("/dev/zero");
+        AssertProblem(ex, "", "larger than the limit of 1048576 bytes (1 MiB); it was not read entirely.");
+    }
+
+    [Fact]
+    public void FromFile_EndlessFifo_RefusedForSizeAfterOneMiB()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        string dir = Directory.CreateTempSubdirectory("clumsy-conf-test-").FullName;
+        _directories.Add(dir);
+        string fifo = Path.Combine(dir, "conf.fifo");
+        using (Process mkfifo = Process.Start("mkfifo", [fifo]))
+        {
+            mkfifo.WaitForExit();
+        }
+
+        // `yes` writes to the FIFO without end; it dies of SIGPIPE once the reader has closed its end.
+        using Process yes = Process.Start("sh", ["-c", $"exec yes > '{fifo}'"]);
+        try
+        {
+            ConfigurationException ex = AssertPathRefused(fifo);
+            AssertProblem(ex, "", "larger than the limit of 1048576 bytes (1 MiB); it was not read entirely.");
+            yes.WaitForExit();
+        }
+        finally
+        {
+            if (!yes.HasExited)
+            {
+                yes.Kill();
+            }
+        }
+    }
+
     // ---------------------------------------------------------------- malformed JSON
 
     [Fact]
@@ -424,6 +470,13 @@ public sealed class ConfigurationTests : IDisposable
     {
         ConfigurationException ex = AssertFileRefused("""{"basicSpeed\uD800": 600}""");
         AssertProblem(ex, "", "a key cannot be decoded");
+    }
+
+    [Fact]
+    public void FromFile_ValueWithLoneSurrogateEscape_RefusedAsWrongType()
+    {
+        ConfigurationException ex = AssertFileRefused("""{"basicSpeed": "6\uD800"}""");
+        AssertProblem(ex, "basicSpeed", "expected a number but got a string \"6\\uD800\"");
     }
 
     [Fact]
