@@ -123,6 +123,21 @@ public sealed class CliTests(ITestOutputHelper output)
         Assert.DoesNotContain("Int32", stderr, StringComparison.Ordinal);
     }
 
+    [Theory]
+    [InlineData("--mission", "")]
+    [InlineData("--out", "")]
+    [InlineData("--out", " ")]
+    public void PathOption_Empty_PlainMessage(string option, string value)
+    {
+        (int exit, string stdout, string stderr) = Run(option, value, "--virtual-time");
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.StartsWith($"{option} must be a path; '{value}' is not.", stderr, StringComparison.Ordinal);
+        Assert.DoesNotContain("System.", stderr, StringComparison.Ordinal);
+    }
+
     [Fact]
     public void MissionWithByteOrderMark_Runs()
     {

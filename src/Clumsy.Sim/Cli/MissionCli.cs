@@ -29,6 +29,7 @@ internal static class MissionCli
         {
             Description = "The mission file (JSON) to run. Default: the embedded warehouse-loop mission (missions/warehouse-loop.json).",
             HelpName = "FILE",
+            CustomParser = PathParser("--mission", path => new FileInfo(path)),
         };
         var virtualTime = new Option<bool>("--virtual-time")
         {
@@ -45,6 +46,7 @@ internal static class MissionCli
             Description = "The folder for trajectory.png, timing.png and run.jsonl (created if missing).",
             HelpName = "DIR",
             DefaultValueFactory = _ => new DirectoryInfo("out"),
+            CustomParser = PathParser("--out", path => new DirectoryInfo(path)),
         };
         var root = new RootCommand(
             "Runs an AGV mission on the simulated steering-wheel vehicle: rows of movements on SimpleAgvInterface.Queue, "
@@ -103,6 +105,35 @@ internal static class MissionCli
             ProcessTerminationTimeout = null,
         });
     }
+
+    /// <summary>
+    /// A parser for a path option: not empty or blank (an output folder named " " is a mistake), with a
+    /// plain message otherwise (System.CommandLine's own names the .NET type, <c>System.IO.FileInfo</c>).
+    /// </summary>
+    private static Func<ArgumentResult, T?> PathParser<T>(string option, Func<string, T> create)
+        where T : class => result =>
+    {
+        if (result.Tokens.Count == 0)
+        {
+            return null; // System.CommandLine reports the missing value itself
+        }
+
+        string text = result.Tokens[^1].Value;
+        if (!string.IsNullOrWhiteSpace(text))
+        {
+            try
+            {
+                return create(text);
+            }
+            catch (Exception ex) when (ex is ArgumentException or NotSupportedException or PathTooLongException)
+            {
+                // A path the platform cannot have; reported below.
+            }
+        }
+
+        result.AddError($"{option} must be a path; '{text}' is not.");
+        return null;
+    };
 
     /// <summary>
     /// <c>--seed</c>: a whole number in the range of <see cref="int"/>, with a plain message otherwise
