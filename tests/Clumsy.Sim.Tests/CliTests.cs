@@ -107,6 +107,115 @@ public sealed class CliTests(ITestOutputHelper output)
         Assert.Contains("cannot be used", stderr, StringComparison.Ordinal);
     }
 
+    [Theory]
+    [InlineData("abc")]
+    [InlineData("1.5")]
+    [InlineData("99999999999")]
+    public void Seed_NotAnInteger_PlainMessage(string value)
+    {
+        (int exit, string stdout, string stderr) = Run("--seed", value);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.StartsWith($"--seed must be an integer from -2147483648 to 2147483647; '{value}' is not.", stderr, StringComparison.Ordinal);
+        Assert.DoesNotContain("System.", stderr, StringComparison.Ordinal);
+        Assert.DoesNotContain("Int32", stderr, StringComparison.Ordinal);
+    }
+
+    [Theory]
+    [InlineData("--mission", "")]
+    [InlineData("--out", "")]
+    [InlineData("--out", " ")]
+    public void PathOption_Empty_PlainMessage(string option, string value)
+    {
+        (int exit, string stdout, string stderr) = Run(option, value, "--virtual-time");
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.StartsWith($"{option} must be a path; '{value}' is not.", stderr, StringComparison.Ordinal);
+        Assert.DoesNotContain("System.", stderr, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void MissionWithByteOrderMark_Runs()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "bom.json");
+        File.WriteAllBytes(path, [0xEF, 0xBB, 0xBF, .. """{ "name": "with BOM", "rows": [ { "name": "r", "actions": [ { "type": "wait", "duration": 100 } ] } ] }"""u8]);
+
+        (int exit, string stdout, string stderr) = Run("--mission", path, "--virtual-time", "--out", Path.Combine(temp.Path, "out"));
+
+        Assert.Equal(string.Empty, stderr);
+        Assert.Equal(0, exit);
+        Assert.Contains("Mission 'with BOM'", stdout, StringComparison.Ordinal);
+    }
+
+    /// <summary>Case name; the mission file's bytes (null: the case names the path itself); a fragment of the one line on stderr.</summary>
+    public static TheoryData<string, byte[]?, string> BadInput => new()
+    {
+        { "invalid UTF-8", [.. """{ "name": "Stra"""u8, 0xDF, .. """e", "rows": [] }"""u8], "line 1, position 16: the file is not valid UTF-8 (byte 0xDF); save it as UTF-8." },
+        { "lone surrogate", """{ "name": "m\uD800", "rows": [] }"""u8.ToArray(), "line 1, position 11: a string contains \\uD800, half of a surrogate pair without its other half" },
+        { "/dev/zero", null, "the file is larger than 1048576 bytes; a mission file may be at most 1048576 bytes (1 MiB)." },
+        { "directory", null, "it is a directory, not a file; give the path of a mission file (JSON)." },
+    };
+
+    [Theory]
+    [MemberData(nameof(BadInput))]
+    public void BadMissionInput_ExitTwo_OneLineNamingTheFile_NoStackTrace(string name, byte[]? content, string fragment)
+    {
+        if (name == "/dev/zero" && !OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        using var temp = new TempFolder();
+        string path = name switch
+        {
+            "/dev/zero" => "/dev/zero",
+            "directory" => Directory.CreateDirectory(Path.Combine(temp.Path, "a-folder")).FullName,
+            _ => Path.Combine(temp.Path, "bad.json"),
+        };
+        if (content is not null)
+        {
+            File.WriteAllBytes(path, content);
+        }
+
+        string outDir = Path.Combine(temp.Path, "out");
+
+        (int exit, string stdout, string stderr) = Run("--mission", path, "--virtual-time", "--out", outDir);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout);
+        Assert.StartsWith($"Mission '{path}'", stderr, StringComparison.Ordinal);
+        Assert.Contains(fragment, stderr, StringComparison.Ordinal);
+        Assert.Single(stderr.Split('\n', StringSplitOptions.RemoveEmptyEntries));
+        Assert.False(Directory.Exists(outDir));
+    }
+
+    [Fact]
+    public void OutputFolderNotWritable_ExitTwo_BeforeAnythingMoves()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        // A folder that exists but where no file can be created, even by root (tests may run as root, which ignores file modes).
+        const string folder = "/sys/kernel";
+        Assert.True(Directory.Exists(folder));
+
+        (int exit, string stdout, string stderr) = Run("--virtual-time", "--out", folder);
+        output.WriteLine(stderr);
+
+        Assert.Equal(MissionCli.UsageError, exit);
+        Assert.Equal(string.Empty, stdout); // no header: the mission did not start
+        Assert.StartsWith($"The output folder '{folder}' cannot be used: no file can be written in it (", stderr, StringComparison.Ordinal);
+        Assert.EndsWith("); nothing was run." + Environment.NewLine, stderr, StringComparison.Ordinal);
+    }
+
     private static (int Exit, string Stdout, string Stderr) Run(params string[] args)
     {
         var stdout = new StringWriter();

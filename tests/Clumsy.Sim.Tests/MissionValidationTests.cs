@@ -58,6 +58,14 @@ public sealed class MissionValidationTests
         { "start not finite", WithTop("\n  \"start\": { \"x\": 1e400 },"), null, null, "start.x", "is not a finite number" },
         { "obstacle radius", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 0 } ],"), null, null, "obstacles[0].radius", "positive" },
         { "obstacle disappears before it appears", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 100, \"appearAt\": 5000, \"disappearAt\": 4000 } ],"), null, null, "obstacles[0].disappearAt", "is not after appearAt" },
+        { "line coordinates whose difference overflows", WithAction("""{ "type": "line", "srcX": -1e308, "srcY": 0, "dstX": 1e308, "dstY": 0, "basespeed": 600 }"""), 1, 1, "srcX", "-1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "line dst beyond the coordinate bound", WithAction("""{ "type": "line", "srcX": 0, "srcY": 0, "dstX": 1000, "dstY": 1e308, "basespeed": 600 }"""), 1, 1, "dstY", "1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "obstacle x beyond the coordinate bound", WithTop("\n  \"obstacles\": [ { \"x\": -1e308, \"y\": 2, \"radius\": 100 } ],"), null, null, "obstacles[0].x", "-1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "obstacle y beyond the coordinate bound", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 1e308, \"radius\": 100 } ],"), null, null, "obstacles[0].y", "1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "obstacle radius beyond the coordinate bound", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 1e308 } ],"), null, null, "obstacles[0].radius", "1E+308 is out of range; it must be a positive number of mm, at most 1000000000" },
+        { "start beyond the coordinate bound", WithTop("\n  \"start\": { \"x\": -1e308 },"), null, null, "start.x", "StartX = -1E+308 is out of range; it must be between -1000000000 and 1000000000 mm" },
+        { "string with a lone surrogate escape", """{ "name": "m\uD800", "rows": [] }""", null, null, null, "line 1, position 11: a string contains \\uD800, half of a surrogate pair without its other half" },
+        { "key with a lone surrogate escape", """{ "name": "m", "rows\uDC00": [] }""", null, null, null, "line 1, position 16: a string contains \\uDC00, half of a surrogate pair without its other half" },
         { "root not an object", "[1, 2, 3]", null, null, null, "the mission must be a JSON object" },
         { "empty file", "   \n", null, null, null, "the file is empty" },
     };
@@ -170,6 +178,137 @@ public sealed class MissionValidationTests
 
         Assert.Contains("the file does not exist", ex.Message, StringComparison.Ordinal);
         AssertNothingMoved(runner, outDir, "missing");
+    }
+
+    [Fact]
+    public void ByteOrderMark_Accepted()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "bom.json");
+        File.WriteAllBytes(path, [0xEF, 0xBB, 0xBF, .. Encoding.UTF8.GetBytes(WithAction(GoodLine))]);
+
+        Mission m = MissionLoader.LoadFile(path);
+
+        Assert.Equal("test mission", m.Name);
+        Assert.Equal(2, m.Rows.Count);
+    }
+
+    [Fact]
+    public void SurrogatePairEscape_AndEscapedBackslash_Accepted()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("ok.json", """{ "name": "smile \uD83D\uDE00, path C:\\uD800", "rows": [ { "actions": [ { "type": "wait", "duration": 1 } ] } ] }""");
+
+        Mission m = MissionLoader.LoadFile(path);
+
+        Assert.Equal("smile \U0001F600, path C:\\uD800", m.Name);
+    }
+
+    [Fact]
+    public void InvalidUtf8_RefusedWithLineAndPosition()
+    {
+        using var temp = new TempFolder();
+        string path = Path.Combine(temp.Path, "latin1.json");
+        File.WriteAllBytes(path, [.. "{\n  \"name\": \"Stra"u8, 0xDF, .. "e\",\n  \"rows\": []\n}\n"u8]); // "Straße" saved as Latin-1
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Equal(2, ex.Line);
+        Assert.Equal(16, ex.Position);
+        Assert.Equal($"Mission '{path}', line 2, position 16: the file is not valid UTF-8 (byte 0xDF); save it as UTF-8.", ex.Message);
+        AssertNothingMoved(runner, outDir, "invalid UTF-8");
+    }
+
+    [Fact]
+    public void DevZero_RefusedAfterReadingOneMiB()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return; // /dev/zero: a file without a length that never ends
+        }
+
+        using var temp = new TempFolder();
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, "/dev/zero");
+
+        Assert.Equal("Mission '/dev/zero': the file is larger than 1048576 bytes; a mission file may be at most 1048576 bytes (1 MiB).", ex.Message);
+        AssertNothingMoved(runner, outDir, "/dev/zero");
+    }
+
+    [Fact]
+    public void EndlessFifo_RefusedAfterReadingOneMiB()
+    {
+        if (!OperatingSystem.IsLinux())
+        {
+            return;
+        }
+
+        using var temp = new TempFolder();
+        string fifo = Path.Combine(temp.Path, "mission.fifo");
+        using (var mkfifo = System.Diagnostics.Process.Start("mkfifo", [fifo]))
+        {
+            mkfifo.WaitForExit();
+            Assert.Equal(0, mkfifo.ExitCode);
+        }
+
+        // The writer writes until the reader closes its end (then a write fails with EPIPE).
+        long written = 0;
+        var writer = new Thread(() =>
+        {
+            byte[] chunk = Encoding.ASCII.GetBytes(new string(' ', 65_536));
+            try
+            {
+                using var stream = new FileStream(fifo, FileMode.Open, FileAccess.Write);
+                while (true)
+                {
+                    stream.Write(chunk);
+                    written += chunk.Length;
+                }
+            }
+            catch (IOException)
+            {
+                // The reader has gone: what the test waits for.
+            }
+        })
+        { IsBackground = true };
+        writer.Start();
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, fifo);
+        writer.Join();
+
+        Assert.Contains("the file is larger than 1048576 bytes", ex.Message, StringComparison.Ordinal);
+        Assert.True(written < 4 * MissionLoader.MaxBytes, $"{written} bytes were taken from the FIFO");
+        AssertNothingMoved(runner, outDir, "FIFO");
+    }
+
+    [Fact]
+    public void Directory_SaysItIsADirectory()
+    {
+        using var temp = new TempFolder();
+        string path = Directory.CreateDirectory(Path.Combine(temp.Path, "missions.json")).FullName;
+
+        (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
+
+        Assert.Equal($"Mission '{path}': it is a directory, not a file; give the path of a mission file (JSON).", ex.Message);
+        AssertNothingMoved(runner, outDir, "directory");
+    }
+
+    [Fact]
+    public void CoordinatesAtTheBound_Drive()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("far.json", """
+            {
+              "name": "at the edge of the world",
+              "start": { "x": -1e9, "y": 1e9 },
+              "obstacles": [ { "x": 1e9, "y": -1e9, "radius": 1e9 } ],
+              "rows": [ { "name": "far", "actions": [ { "type": "line", "srcX": -1e9, "srcY": 1e9, "dstX": -999998000, "dstY": 1e9, "basespeed": 600 } ] } ]
+            }
+            """);
+
+        (MissionResult result, _, _) = MissionTestSupport.RunVirtual(path, temp);
+
+        Assert.Equal(0, result.ExitCode);
     }
 
     [Fact]

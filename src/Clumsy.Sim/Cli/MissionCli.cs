@@ -1,4 +1,6 @@
 using System.CommandLine;
+using System.CommandLine.Parsing;
+using System.Globalization;
 using Clumsy.Sim.Missions;
 
 namespace Clumsy.Sim.Cli;
@@ -27,6 +29,7 @@ internal static class MissionCli
         {
             Description = "The mission file (JSON) to run. Default: the embedded warehouse-loop mission (missions/warehouse-loop.json).",
             HelpName = "FILE",
+            CustomParser = PathParser("--mission", path => new FileInfo(path)),
         };
         var virtualTime = new Option<bool>("--virtual-time")
         {
@@ -36,12 +39,14 @@ internal static class MissionCli
         {
             Description = "Override the mission's vehicle seed (sensor noise).",
             HelpName = "N",
+            CustomParser = ParseSeed,
         };
         var outDir = new Option<DirectoryInfo>("--out", "-o")
         {
             Description = "The folder for trajectory.png, timing.png and run.jsonl (created if missing).",
             HelpName = "DIR",
             DefaultValueFactory = _ => new DirectoryInfo("out"),
+            CustomParser = PathParser("--out", path => new DirectoryInfo(path)),
         };
         var root = new RootCommand(
             "Runs an AGV mission on the simulated steering-wheel vehicle: rows of movements on SimpleAgvInterface.Queue, "
@@ -75,7 +80,7 @@ internal static class MissionCli
             }
             catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
             {
-                error.WriteLine($"The output folder '{options.OutputDirectory}' cannot be used: {ex.Message}");
+                error.WriteLine($"The output folder '{options.OutputDirectory}' cannot be used: {ex.Message.TrimEnd('.')}; nothing was run.");
                 return UsageError;
             }
         });
@@ -83,7 +88,7 @@ internal static class MissionCli
         ParseResult result = root.Parse(args);
         if (result.Errors.Count > 0)
         {
-            foreach (System.CommandLine.Parsing.ParseError e in result.Errors)
+            foreach (ParseError e in result.Errors)
             {
                 error.WriteLine(e.Message);
             }
@@ -99,5 +104,55 @@ internal static class MissionCli
             EnableDefaultExceptionHandler = false,
             ProcessTerminationTimeout = null,
         });
+    }
+
+    /// <summary>
+    /// A parser for a path option: not empty or blank (an output folder named " " is a mistake), with a
+    /// plain message otherwise (System.CommandLine's own names the .NET type, <c>System.IO.FileInfo</c>).
+    /// </summary>
+    private static Func<ArgumentResult, T?> PathParser<T>(string option, Func<string, T> create)
+        where T : class => result =>
+    {
+        if (result.Tokens.Count == 0)
+        {
+            return null; // System.CommandLine reports the missing value itself
+        }
+
+        string text = result.Tokens[^1].Value;
+        if (!string.IsNullOrWhiteSpace(text))
+        {
+            try
+            {
+                return create(text);
+            }
+            catch (Exception ex) when (ex is ArgumentException or NotSupportedException or PathTooLongException)
+            {
+                // A path the platform cannot have; reported below.
+            }
+        }
+
+        result.AddError($"{option} must be a path; '{text}' is not.");
+        return null;
+    };
+
+    /// <summary>
+    /// <c>--seed</c>: a whole number in the range of <see cref="int"/>, with a plain message otherwise
+    /// (System.CommandLine's own names the .NET type, <c>System.Nullable`1[System.Int32]</c>).
+    /// </summary>
+    private static int? ParseSeed(ArgumentResult result)
+    {
+        if (result.Tokens.Count == 0)
+        {
+            return null; // System.CommandLine reports the missing value itself
+        }
+
+        string text = result.Tokens[^1].Value;
+        if (int.TryParse(text, NumberStyles.AllowLeadingSign, CultureInfo.InvariantCulture, out int seed))
+        {
+            return seed;
+        }
+
+        result.AddError(string.Create(CultureInfo.InvariantCulture, $"--seed must be an integer from {int.MinValue} to {int.MaxValue}; '{text}' is not."));
+        return null;
     }
 }

@@ -1,12 +1,14 @@
 using System.Globalization;
 using System.Reflection;
+using System.Text;
 using System.Text.Json;
+using System.Text.Unicode;
 
 namespace Clumsy.Sim.Missions;
 
 /// <summary>
-/// Reads a mission file (JSON) strictly into a <see cref="Mission"/>: size limit, syntax with line
-/// and position, nesting depth, then every object with its known keys, types and ranges. The first
+/// Reads a mission file (JSON) strictly into a <see cref="Mission"/>: size limit, UTF-8, syntax with
+/// line and position, nesting depth, strings that are valid Unicode, then every object with its known keys, types and ranges. The first
 /// problem found is thrown as one <see cref="MissionException"/>.
 /// </summary>
 /// <remarks>
@@ -20,6 +22,15 @@ internal static class MissionLoader
 
     /// <summary>The deepest nesting of objects and arrays accepted (the format itself needs 6).</summary>
     public const int MaxDepth = 16;
+
+    /// <summary>
+    /// The largest absolute coordinate accepted, mm (1000 km): for line ends and obstacle centres, and
+    /// as the largest obstacle radius; the same bound <see cref="SimulatedVehicleOptions"/> puts on the
+    /// start pose. Within it every difference, length and distance the control loop computes is finite
+    /// and still resolves far below a millimetre; a bare "finite" would let ±1e308 through, whose
+    /// difference overflows to infinity on the first tick.
+    /// </summary>
+    public const double MaxCoordinate = 1e9;
 
     /// <summary>The name the embedded default mission goes by in messages.</summary>
     public const string DefaultMissionName = "(embedded) warehouse-loop.json";
@@ -77,32 +88,44 @@ internal static class MissionLoader
     /// <summary>Reads and checks the mission file at <paramref name="path"/>.</summary>
     /// <param name="path">The file.</param>
     /// <returns>The mission.</returns>
-    /// <exception cref="MissionException">The file is missing, unreadable, too large or wrong.</exception>
+    /// <exception cref="MissionException">The file is missing, a directory, unreadable, too large or wrong.</exception>
     public static Mission LoadFile(string path)
     {
         ArgumentException.ThrowIfNullOrWhiteSpace(path);
-        byte[] bytes;
+        return Parse(path, ReadBounded(path));
+    }
+
+    /// <summary>
+    /// Reads the file, but never more than <see cref="MaxBytes"/> + 1 bytes: its length is not trusted,
+    /// since a device (<c>/dev/zero</c>), a FIFO or a file still being written has none or another.
+    /// </summary>
+    private static byte[] ReadBounded(string path)
+    {
+        if (Directory.Exists(path))
+        {
+            throw new MissionException(path, MissionLocation.File, "it is a directory, not a file; give the path of a mission file (JSON)");
+        }
+
         try
         {
-            var info = new FileInfo(path);
-            if (!info.Exists)
+            using var stream = new FileStream(path, new FileStreamOptions { Mode = FileMode.Open, Access = FileAccess.Read, Share = FileShare.ReadWrite | FileShare.Delete, BufferSize = 0 });
+            byte[] buffer = new byte[MaxBytes + 1];
+            int length = stream.ReadAtLeast(buffer, buffer.Length, throwOnEndOfStream: false);
+            if (length > MaxBytes)
             {
-                throw new MissionException(path, MissionLocation.File, "the file does not exist");
+                throw TooLarge(path, Invariant($"larger than {MaxBytes}"));
             }
 
-            if (info.Length > MaxBytes)
-            {
-                throw TooLarge(path, info.Length);
-            }
-
-            bytes = File.ReadAllBytes(path);
+            return buffer[..length];
+        }
+        catch (Exception ex) when (ex is FileNotFoundException or DirectoryNotFoundException)
+        {
+            throw new MissionException(path, MissionLocation.File, "the file does not exist", ex);
         }
         catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
         {
             throw new MissionException(path, MissionLocation.File, $"the file cannot be read ({ex.Message})", ex);
         }
-
-        return Parse(path, bytes);
     }
 
     /// <summary>Reads the embedded default mission.</summary>
@@ -129,23 +152,45 @@ internal static class MissionLoader
     {
         if (bytes.Length > MaxBytes)
         {
-            throw TooLarge(file, bytes.Length);
+            throw TooLarge(file, Invariant($"{bytes.Length}"));
         }
 
-        if (bytes.StartsWith("\xEF\xBB\xBF"u8))
+        // The byte order mark EF BB BF. (Not "\xEF\xBB\xBF"u8: a C# string's \x escapes are UTF-16 characters, that literal is 6 bytes.)
+        if (bytes.StartsWith(Utf8Bom))
         {
             bytes = bytes[3..];
         }
 
+        CheckUtf8(file, bytes);
         CheckSyntaxAndDepth(file, bytes);
         using JsonDocument doc = JsonDocument.Parse(bytes.ToArray(), new JsonDocumentOptions { MaxDepth = MaxDepth + 1 });
         return ReadMission(file, doc.RootElement);
     }
 
-    private static MissionException TooLarge(string file, long length) =>
-        new(file, MissionLocation.File, string.Create(CultureInfo.InvariantCulture, $"the file is {length} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
+    /// <summary>The UTF-8 byte order mark, skipped at the start of a file.</summary>
+    private static ReadOnlySpan<byte> Utf8Bom => [0xEF, 0xBB, 0xBF];
 
-    /// <summary>One pass of the reader: malformed JSON and too deep nesting, with line and position.</summary>
+    /// <summary>The file is too large: it is <paramref name="size"/> bytes ("2000000", "larger than 1048576").</summary>
+    private static MissionException TooLarge(string file, string size) =>
+        new(file, MissionLocation.File, Invariant($"the file is {size} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
+
+    /// <summary>Bytes that are not UTF-8 (a file saved as Latin-1, say), with line and position of the first.</summary>
+    private static void CheckUtf8(string file, ReadOnlySpan<byte> bytes)
+    {
+        if (Utf8.IsValid(bytes))
+        {
+            return;
+        }
+
+        // Decoding stops at the first invalid byte; one char per byte is always room enough.
+        _ = Utf8.ToUtf16(bytes, new char[bytes.Length], out int valid, out _, replaceInvalidSequences: false);
+        throw new MissionException(file, At(bytes, valid), Invariant($"the file is not valid UTF-8 (byte 0x{bytes[valid]:X2}); save it as UTF-8"));
+    }
+
+    /// <summary>
+    /// One pass of the reader: malformed JSON, too deep nesting, and strings (values and keys) with a
+    /// <c>\u</c> escape of half a surrogate pair, which cannot be read as text; with line and position.
+    /// </summary>
     private static void CheckSyntaxAndDepth(string file, ReadOnlySpan<byte> bytes)
     {
         if (bytes.Trim(" \t\r\n"u8).IsEmpty)
@@ -160,11 +205,15 @@ internal static class MissionLoader
             {
                 if (reader.TokenType is JsonTokenType.StartObject or JsonTokenType.StartArray && reader.CurrentDepth >= MaxDepth)
                 {
-                    (long line, long position) = LineAndPosition(bytes, reader.TokenStartIndex);
+                    throw new MissionException(file, At(bytes, reader.TokenStartIndex), Invariant($"objects and arrays are nested deeper than {MaxDepth} levels"));
+                }
+
+                if (reader.TokenType is JsonTokenType.String or JsonTokenType.PropertyName && reader.ValueIsEscaped && LoneSurrogate(reader.ValueSpan) is string escape)
+                {
                     throw new MissionException(
                         file,
-                        new MissionLocation(Line: line, Position: position),
-                        string.Create(CultureInfo.InvariantCulture, $"objects and arrays are nested deeper than {MaxDepth} levels"));
+                        At(bytes, reader.TokenStartIndex),
+                        $"a string contains {escape}, half of a surrogate pair without its other half (a \\uD800-\\uDBFF escape must be followed by a \\uDC00-\\uDFFF one)");
                 }
             }
         }
@@ -185,13 +234,52 @@ internal static class MissionLoader
         return (at > 0 ? message[..at] : message).TrimEnd(' ', '.', '|');
     }
 
-    private static (long Line, long Position) LineAndPosition(ReadOnlySpan<byte> bytes, long index)
+    /// <summary>The line and position (1-based) of byte <paramref name="index"/>.</summary>
+    private static MissionLocation At(ReadOnlySpan<byte> bytes, long index)
     {
         ReadOnlySpan<byte> before = bytes[..(int)index];
         int lastNewline = before.LastIndexOf((byte)'\n');
         long line = before.Count((byte)'\n') + 1;
-        return (line, index - lastNewline);
+        return new MissionLocation(Line: line, Position: index - lastNewline);
     }
+
+    /// <summary>The first <c>\uXXXX</c> escape in a string's raw (escaped) text that is half a surrogate pair without its other half, or null.</summary>
+    private static string? LoneSurrogate(ReadOnlySpan<byte> raw)
+    {
+        for (int i = 0; i < raw.Length - 1; i++)
+        {
+            if (raw[i] != (byte)'\\')
+            {
+                continue;
+            }
+
+            if (raw[i + 1] != (byte)'u')
+            {
+                i++; // \\, \", \n, …: the escaped character does not start another escape
+                continue;
+            }
+
+            char unit = Escaped(raw, i);
+            if (!char.IsSurrogate(unit))
+            {
+                i += 5;
+            }
+            else if (char.IsHighSurrogate(unit) && i + 12 <= raw.Length && raw[i + 6] == (byte)'\\' && raw[i + 7] == (byte)'u' && char.IsLowSurrogate(Escaped(raw, i + 6)))
+            {
+                i += 11; // a whole pair
+            }
+            else
+            {
+                return Encoding.ASCII.GetString(raw.Slice(i, 6));
+            }
+        }
+
+        return null;
+    }
+
+    /// <summary>The UTF-16 unit of the <c>\uXXXX</c> escape at <paramref name="at"/> (the reader has checked that four hex digits follow).</summary>
+    private static char Escaped(ReadOnlySpan<byte> raw, int at) =>
+        (char)int.Parse(raw.Slice(at + 2, 4), NumberStyles.AllowHexSpecifier, CultureInfo.InvariantCulture);
 
     private static Mission ReadMission(string file, JsonElement root)
     {
@@ -275,12 +363,12 @@ internal static class MissionLoader
             MissionLocation where = MissionLocation.File.Child("obstacles").Child(string.Create(CultureInfo.InvariantCulture, $"[{i}]"));
             var r = new JsonObjectReader(file, where, items[i], "an obstacle", s_obstacleKeys);
             string name = r.OptionalString("name") ?? string.Create(CultureInfo.InvariantCulture, $"obstacle {i}");
-            double x = r.Number("x");
-            double y = r.Number("y");
+            double x = Coordinate(r, "x");
+            double y = Coordinate(r, "y");
             double radius = r.Number("radius");
-            if (!(radius > 0))
+            if (!(radius > 0 && radius <= MaxCoordinate))
             {
-                throw r.FieldError("radius", string.Create(CultureInfo.InvariantCulture, $"{radius} is out of range; it must be a positive number of mm"));
+                throw r.FieldError("radius", Invariant($"{radius} is out of range; it must be a positive number of mm, at most {MaxCoordinate}"));
             }
 
             double appear = r.OptionalNumber("appearAt", 0, 86_400_000, "ms") ?? 0;
@@ -375,10 +463,10 @@ internal static class MissionLoader
 
     private static LineAction ReadLine(string file, JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)
     {
-        double sx = r.Number("srcX");
-        double sy = r.Number("srcY");
-        double dx = r.Number("dstX");
-        double dy = r.Number("dstY");
+        double sx = Coordinate(r, "srcX");
+        double sy = Coordinate(r, "srcY");
+        double dx = Coordinate(r, "dstX");
+        double dy = Coordinate(r, "dstY");
         double speed = r.Number("basespeed");
         ObstacleRecovery? recovery = null;
         if (r.OptionalElement("onObstacle") is JsonElement onObstacle)
@@ -472,6 +560,9 @@ internal static class MissionLoader
 
         return list;
     }
+
+    /// <summary>A required coordinate, mm, within ±<see cref="MaxCoordinate"/>.</summary>
+    private static double Coordinate(JsonObjectReader r, string name) => r.Number(name, -MaxCoordinate, MaxCoordinate, "mm");
 
     private static string Invariant(FormattableString s) => s.ToString(CultureInfo.InvariantCulture);
 }
