@@ -71,7 +71,7 @@ public sealed class MissionTests(ITestOutputHelper output)
     }
 
     [Fact]
-    public void WatchdogStall_StalledRowFails_RestOfRowSkipped_NextRowDone()
+    public void WatchdogStall_StalledRowFails_RestOfRowSkipped_QueueHalts_NextRowNotRun()
     {
         using var temp = new TempFolder();
         (MissionResult result, string text, string folder) = RunVirtual(MissionFile("watchdog-stall.json"), temp);
@@ -85,8 +85,12 @@ public sealed class MissionTests(ITestOutputHelper output)
         Assert.Equal(StopReason.Watchdog, stop.Reason);
         Assert.Equal(-1, stalled.StoppedReason);
         Assert.Equal([QueueItemState.Done, QueueItemState.Done, QueueItemState.Failed, QueueItemState.Skipped], stalled.ActionStates);
-        Assert.Equal(QueueItemState.Done, result.Rows[1].State);
+
+        // A safety stop halts the queue: the vehicle does not move on by itself (issue 14, defect 7).
+        Assert.Equal(QueueItemState.Skipped, result.Rows[1].State);
         Assert.Contains("DriveStoppedException (Watchdog)", text, StringComparison.Ordinal);
+        Assert.Contains("the queue halted after a safety stop (Watchdog)", text, StringComparison.Ordinal);
+        Assert.InRange(result.EndPose.X, 2000, 3500); // stopped in the stall, never drove row 1 to 5 m
         Assert.Contains("exit code 1", text, StringComparison.Ordinal);
 
         // The stalled tick blocked for 2 s: one overrun, and the longest MoveNext shows it.
@@ -97,7 +101,7 @@ public sealed class MissionTests(ITestOutputHelper output)
         // The output files are written for a failed mission too.
         AssertPng(Path.Combine(folder, "trajectory.png"));
         AssertPng(Path.Combine(folder, "timing.png"));
-        AssertRunLog(Path.Combine(folder, "run.jsonl"), result, expectedEnd: (5000, 0));
+        AssertRunLog(Path.Combine(folder, "run.jsonl"), result, expectedEnd: (result.EndPose.X, result.EndPose.Y));
     }
 
     [Fact]

@@ -175,9 +175,10 @@ public sealed class MissionRunner
             queue.Changed += progress.OnQueueChanged;
             queue.Changed += (_, e) =>
             {
-                if (e.ActionIndex < 0 && e.Row.Index == lastRow && e.State is QueueItemState.Done or QueueItemState.Failed or QueueItemState.Skipped)
+                bool rowEnded = e.ActionIndex < 0 && e.State is QueueItemState.Done or QueueItemState.Failed or QueueItemState.Skipped;
+                if (rowEnded && (e.Row.Index == lastRow || e.Row.SafetyStop is not null))
                 {
-                    allEnded.Set();
+                    allEnded.Set(); // the last row ended, or a safety stop halted the queue
                 }
             };
 
@@ -207,6 +208,13 @@ public sealed class MissionRunner
                     }
 
                     queue.WaitIdle();
+                    if (queue.HaltedBy is { SafetyStop: { } why } halted)
+                    {
+                        // The vehicle does not move on by itself after a safety stop: the mission ends here.
+                        stopReason = $"the queue halted after a safety stop ({why}) in row {halted.Index} '{halted.Name}'";
+                        progress.Line(clock.Timestamp - t0, stopReason + ": the rows after it are not run");
+                        queue.Stop(stopReason);
+                    }
                 }
 
                 executor.Finished();

@@ -12,13 +12,21 @@ namespace ClumsyCore;
 /// <para><b>Failures.</b> An exception in an action is recorded in
 /// <c>queueInfo[i].exception</c> for its row, the rest of that row is skipped, and the queue goes on
 /// with the next row.</para>
+/// <para><b>Safety stops.</b> A DriveTask of an action stopped by the watchdog or <c>DriveStop</c>, or
+/// one whose drives failed to zero, is a safety stop: the row fails (even if the action caught the
+/// exception), the queue halts (<see cref="State"/> <see cref="QueueState.Halted"/>, the stop's reason
+/// and time in the row's <see cref="QueueRowInfo.SafetyStop"/> and
+/// <see cref="QueueRowInfo.SafetyStopTimestamp"/>), and no further row starts until the program calls
+/// <see cref="Resume"/>: a vehicle never moves on by itself after a safety stop.</para>
 /// <para><b>Control.</b> <see cref="Queue(QueueAction[])"/> appends, also while the queue runs.
 /// <see cref="Pause"/> holds the queue before the next row starts; <see cref="Resume"/> lets it go on.
 /// <see cref="Stop"/> stops the running DriveTask through the engine's stop path (drives zeroed), fails
 /// the running row and marks every row that never ran as skipped: nothing queued disappears without a
 /// trace. The queue stays usable: rows queued after a stop run normally.</para>
 /// <para><b>Threads.</b> Every public member may be called from any thread; none blocks except
-/// <see cref="WaitIdle"/> and <see cref="Dispose"/>. <see cref="Changed"/> is raised on the queue's
+/// <see cref="WaitIdle"/> and <see cref="Dispose"/>, which refuse to be called from the queue's own
+/// thread (an action, a <see cref="Changed"/> handler) or from a DriveTask an action started: they
+/// would wait for themselves forever. <see cref="Changed"/> is raised on the queue's
 /// thread — except the Skipped events of <see cref="Stop"/>, raised on the thread that called it —
 /// outside any lock; a handler that throws is logged and does not stop the queue. On a
 /// <see cref="VirtualClock"/> the queue's thread takes part in the clock.</para>
@@ -64,6 +72,12 @@ public sealed class SimpleAgvInterface : IDisposable
     /// <summary>Why the queue was last stopped.</summary>
     private string _stopReason = "the queue was stopped";
 
+    /// <summary>Every DriveTask the running action started (to see a safety stop the action swallowed).</summary>
+    private readonly List<DriveTask> _actionTasks = [];
+
+    /// <summary>The row whose safety stop halted the queue, or null when it is not halted.</summary>
+    private QueueRowInfo? _haltedBy;
+
     /// <summary>Creates a queue on the clock of <paramref name="pilot"/> (default: <see cref="PilotBase.Default"/>, else real time).</summary>
     /// <param name="pilot">The vehicle whose clock the queue's thread follows; null for the default pilot.</param>
     /// <param name="logger">Where to log; null for nowhere.</param>
@@ -102,6 +116,36 @@ public sealed class SimpleAgvInterface : IDisposable
             lock (_lock)
             {
                 return _rows.ToArray();
+            }
+        }
+    }
+
+    /// <summary>Where the queue is as a whole: idle, running, paused or halted after a safety stop.</summary>
+    public QueueState State
+    {
+        get
+        {
+            lock (_lock)
+            {
+                if (_haltedBy is not null)
+                {
+                    return QueueState.Halted;
+                }
+
+                bool pending = _rows.Exists(r => r.State is QueueItemState.Waiting or QueueItemState.Running);
+                return !pending ? QueueState.Idle : _paused && !_rows.Exists(r => r.State == QueueItemState.Running) ? QueueState.Paused : QueueState.Running;
+            }
+        }
+    }
+
+    /// <summary>The row whose safety stop halted the queue (its <see cref="QueueRowInfo.SafetyStop"/> says why), or null.</summary>
+    public QueueRowInfo? HaltedBy
+    {
+        get
+        {
+            lock (_lock)
+            {
+                return _haltedBy;
             }
         }
     }
@@ -187,12 +231,20 @@ public sealed class SimpleAgvInterface : IDisposable
         }
     }
 
-    /// <summary>Lets a paused queue go on.</summary>
+    /// <summary>
+    /// Lets a paused queue go on, and a queue halted by a safety stop: the program has decided the
+    /// vehicle may move again. Waiting rows then run in order.
+    /// </summary>
     public void Resume()
     {
         lock (_lock)
         {
             _paused = false;
+            _haltedBy = null;
+            if (_next < _rows.Count)
+            {
+                _idle.Reset();
+            }
         }
 
         _wake.Set();
@@ -237,10 +289,23 @@ public sealed class SimpleAgvInterface : IDisposable
         return skipped;
     }
 
-    /// <summary>Blocks until no row is waiting or running (on a paused queue with waiting rows: until resumed and done).</summary>
-    public void WaitIdle() => Clock.Wait(_idle);
+    /// <summary>
+    /// Blocks until no row is running and none will start by itself: every row has ended, or the queue
+    /// halted after a safety stop (see <see cref="State"/>). On a paused queue with waiting rows: until
+    /// resumed and done.
+    /// </summary>
+    /// <exception cref="InvalidOperationException">
+    /// Called from the queue's own thread (inside an action or a <see cref="Changed"/> handler) or from a
+    /// DriveTask an action started: the queue would wait for itself forever.
+    /// </exception>
+    public void WaitIdle()
+    {
+        ThrowIfOwnWork(nameof(WaitIdle));
+        Clock.Wait(_idle);
+    }
 
     /// <summary>Stops the queue (as <see cref="Stop"/>) and ends its thread.</summary>
+    /// <exception cref="InvalidOperationException">Called from a DriveTask an action started (it would wait for itself).</exception>
     public void Dispose()
     {
         lock (_lock)
@@ -249,6 +314,11 @@ public sealed class SimpleAgvInterface : IDisposable
             {
                 return;
             }
+        }
+
+        if (!ReferenceEquals(Thread.CurrentThread, _worker))
+        {
+            ThrowIfOwnWork(nameof(Dispose));
         }
 
         Stop("the queue was disposed");
@@ -281,7 +351,7 @@ public sealed class SimpleAgvInterface : IDisposable
                         break;
                     }
 
-                    while (!_paused && _next < _rows.Count && row is null)
+                    while (!_paused && _haltedBy is null && _next < _rows.Count && row is null)
                     {
                         QueueRowInfo candidate = _rows[_next++];
                         if (candidate.State == QueueItemState.Waiting)
@@ -294,9 +364,9 @@ public sealed class SimpleAgvInterface : IDisposable
                         }
                     }
 
-                    if (row is null && (_next >= _rows.Count))
+                    if (row is null && (_next >= _rows.Count || _haltedBy is not null))
                     {
-                        _idle.Set();
+                        _idle.Set(); // nothing will start by itself
                     }
                 }
 
@@ -327,6 +397,7 @@ public sealed class SimpleAgvInterface : IDisposable
             {
                 abortReason = _abortRow ? _stopReason : null;
                 _runningTask = null;
+                _actionTasks.Clear();
             }
 
             row.StartAction(i);
@@ -345,10 +416,23 @@ public sealed class SimpleAgvInterface : IDisposable
             }
 
             DriveTask? task;
+            DriveTask[] started;
             lock (_lock)
             {
                 task = _runningTask;
                 _runningTask = null;
+                started = [.. _actionTasks];
+                _actionTasks.Clear();
+            }
+
+            if (SafetyStopOf(started, error) is { } safety)
+            {
+                error ??= safety.Error; // the action caught it: the row fails all the same
+                row.MarkSafetyStop(safety.Reason, safety.Timestamp);
+                lock (_lock)
+                {
+                    _haltedBy = row;
+                }
             }
 
             int? stoppedReason = task is { IsCompleted: true } ? task.stopped_reason : null;
@@ -362,7 +446,59 @@ public sealed class SimpleAgvInterface : IDisposable
         }
 
         row.End(Clock.Timestamp);
+        if (row.SafetyStop is { } why)
+        {
+            QueueLog.Halted(_logger, row.Index, row.Name, why);
+        }
+
         Raise(row, -1, row.State);
+    }
+
+    /// <summary>
+    /// The safety stop among the DriveTasks an action started, or in the exception it threw: a stop
+    /// by the watchdog or <c>DriveStop</c>, or one whose drives failed to zero.
+    /// </summary>
+    private (StopReason Reason, long Timestamp, Exception Error)? SafetyStopOf(DriveTask[] started, Exception? error)
+    {
+        if (error is DriveStoppedException stopped && IsSafetyStop(stopped.Reason, stopped.ZeroingFailure))
+        {
+            DriveTask? own = Array.Find(started, t => t.Name == stopped.TaskName);
+            return (stopped.Reason, own?.StopTimestamp ?? Clock.Timestamp, stopped);
+        }
+
+        foreach (DriveTask t in started)
+        {
+            StopReason reason = t.StopReason;
+            AggregateException? zeroing = t.ZeroingFailure;
+            if (IsSafetyStop(reason, zeroing))
+            {
+                return (reason, t.StopTimestamp, new DriveStoppedException(t.Name, reason, t.StopDetail, null, zeroing));
+            }
+        }
+
+        return null;
+    }
+
+    private static bool IsSafetyStop(StopReason reason, AggregateException? zeroing) =>
+        reason is StopReason.Watchdog or StopReason.DriveStop || zeroing is not null;
+
+    /// <summary>Refuses a blocking call from the queue's own work, which it would wait for.</summary>
+    private void ThrowIfOwnWork(string what)
+    {
+        bool own = ReferenceEquals(Thread.CurrentThread, _worker);
+        if (!own && DriveTask.Current is { } current)
+        {
+            lock (_lock)
+            {
+                own = _actionTasks.Contains(current);
+            }
+        }
+
+        if (own)
+        {
+            throw new InvalidOperationException(
+                $"SimpleAgvInterface.{what}() was called from the queue's own work (an action, a Changed handler, or a DriveTask an action started), which would wait for itself forever. Queue the work instead, or wait from another thread.");
+        }
     }
 
     /// <summary>Called on the worker thread when an action starts a DriveTask.</summary>
@@ -373,6 +509,7 @@ public sealed class SimpleAgvInterface : IDisposable
         lock (_lock)
         {
             _runningTask = task;
+            _actionTasks.Add(task);
             abort = _abortRow;
             reason = _stopReason;
         }
@@ -413,4 +550,7 @@ internal static partial class QueueLog
 
     [LoggerMessage(EventId = 203, Level = LogLevel.Error, Message = "A queue Changed handler threw; the queue goes on.")]
     public static partial void HandlerFailed(ILogger logger, Exception exception);
+
+    [LoggerMessage(EventId = 204, Level = LogLevel.Warning, Message = "Queue row {Row} '{RowName}' failed by a safety stop ({Reason}): the queue is halted until Resume().")]
+    public static partial void Halted(ILogger logger, int row, string rowName, StopReason reason);
 }
