@@ -127,9 +127,14 @@ public sealed class DObject : DriveWriter
             return;
         }
 
-        lock (_outputLock)
+        EnterOutput();
+        try
         {
             output.KeepAlive();
+        }
+        finally
+        {
+            _outputLock.Exit();
         }
     }
 
@@ -159,12 +164,13 @@ public sealed class DObject : DriveWriter
     /// <summary>A write through the gate, pushed to the output when accepted.</summary>
     private bool Write<TState>(Action<TState> apply, TState state)
     {
-        if (Volatile.Read(ref _output) is not { } output)
+        if (Volatile.Read(ref _output) is not { } output || !Pilot.WritesAllowed())
         {
-            return TryWrite(apply, state);
+            return TryWrite(apply, state); // no output, or refused anyway: never waits on the output
         }
 
-        lock (_outputLock)
+        EnterOutput();
+        try
         {
             if (!TryWrite(apply, state))
             {
@@ -174,6 +180,29 @@ public sealed class DObject : DriveWriter
             (double v, double a) = Read();
             output.Command(v, a);
             return true;
+        }
+        finally
+        {
+            _outputLock.Exit();
+        }
+    }
+
+    /// <summary>
+    /// Takes the output lock for a command or keep-alive, waiting at most the watchdog's timeout: an
+    /// output call that hangs (a zeroing stuck in a dead link) must not hang the movement too.
+    /// </summary>
+    /// <exception cref="TimeoutException">The output stayed busy for the whole timeout.</exception>
+    private void EnterOutput()
+    {
+        if (_outputLock.TryEnter())
+        {
+            return;
+        }
+
+        TimeSpan bound = Pilot.WatchedTimeout;
+        if (!_outputLock.TryEnter(bound))
+        {
+            throw new TimeoutException($"Drive '{Name}' of pilot '{Pilot.Name}': its output has been busy for {bound.TotalMilliseconds:0.###} ms (an earlier call to it has not returned); the command was not sent.");
         }
     }
 
