@@ -438,7 +438,7 @@ public sealed class DriveTaskScheduler : IDisposable
                 w.Version++;
                 if (_toleranceNs > 0)
                 {
-                    // A task's first tick runs in the wake-up that takes it over (DESIGN.md: the first
+                    // A task's first tick runs in the wake-up that takes it over (docs/ARCHITECTURE.md, "The tick engine": the first
                     // MoveNext happens at start), not once the window its deadline falls in has come,
                     // which another task's later deadline there could hold back by up to the tolerance.
                     // (Without a tolerance a bucket holds one deadline, and it runs just below.)

@@ -36,7 +36,7 @@ public sealed class DriveTaskPropertyTests(ITestOutputHelper output)
     [Fact]
     public void TheModel_AgreesWithHandWorkedCases()
     {
-        // The model itself, on cases worked out by hand from DESIGN.md.
+        // The model itself, on cases worked out by hand from docs/ARCHITECTURE.md ("The tick engine", "How a DriveTask ends").
         static DriveTaskScenario S(int p, int t, int n, int stallTick = -1, int stallMs = 0, bool write = false, int throwTick = -1, StopperKind stopper = StopperKind.None, int stopAt = 0, params ConditionSpec[] c) =>
             new(1, p, t, n, throwTick, stallTick, stallMs, write, c, stopper, stopAt);
         const int never = ConditionSpec.Never;

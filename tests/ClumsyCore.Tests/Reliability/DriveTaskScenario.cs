@@ -221,7 +221,7 @@ internal sealed class ExpectedOutcome
 /// simulates the tick schedule and decides which cause comes first.
 /// </summary>
 /// <remarks>
-/// <para>Contract rules (DESIGN.md): ticks at <c>t0 + kP</c>; an overrunning tick pushes the next
+/// <para>Contract rules (docs/ARCHITECTURE.md: "The tick engine", "How a DriveTask ends", "The watchdog and the safety chain"): ticks at <c>t0 + kP</c>; an overrunning tick pushes the next
 /// one to the next slot in phase; conditions are polled at every slot, independently of the
 /// movement, after the movement's tick of the same slot; the watchdog stops the task when
 /// <c>now − lastCompletedCycle ≥ timeout</c>; the first cause wins; after a non-normal end no

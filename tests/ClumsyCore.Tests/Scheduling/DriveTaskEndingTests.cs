@@ -3,7 +3,7 @@ using ClumsyCore;
 
 namespace ClumsyCore.Tests.Scheduling;
 
-/// <summary>Each row of DESIGN.md's "How a DriveTask ends", in virtual time.</summary>
+/// <summary>Each row of docs/ARCHITECTURE.md's "How a DriveTask ends", in virtual time.</summary>
 public sealed class DriveTaskEndingTests
 {
     [Fact]

@@ -4,7 +4,7 @@ using Cfg = ClumsyCore.Configuration;
 
 namespace ClumsyCore.Tests.Scheduling;
 
-/// <summary>DESIGN.md "The tick engine": absolute deadlines, overruns, statistics and conditions, in virtual time.</summary>
+/// <summary>docs/ARCHITECTURE.md "The tick engine": absolute deadlines, overruns, statistics and conditions, in virtual time.</summary>
 public sealed class DriveTaskTimingTests
 {
     [Theory]
