@@ -73,12 +73,13 @@ public sealed class DObject : DriveWriter
     /// <param name="output">The output.</param>
     /// <exception cref="ArgumentNullException"><paramref name="output"/> is null.</exception>
     /// <exception cref="InvalidOperationException">An output is attached already.</exception>
+    /// <remarks>If pushing the current command throws, the output is not attached and the exception propagates.</remarks>
     public void AttachOutput(IDriveOutput output)
     {
         ArgumentNullException.ThrowIfNull(output);
         lock (_outputLock)
         {
-            if (Interlocked.CompareExchange(ref _output, output, null) is not null)
+            if (Volatile.Read(ref _output) is not null)
             {
                 throw new InvalidOperationException($"Drive '{Name}' of pilot '{Pilot.Name}' already has an output attached.");
             }
@@ -92,6 +93,8 @@ public sealed class DObject : DriveWriter
             {
                 output.Command(v, a);
             }
+
+            Volatile.Write(ref _output, output); // only once it has heard the drive's state
         }
 
         Pilot.OutputAttached(this);

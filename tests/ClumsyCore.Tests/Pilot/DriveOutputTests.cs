@@ -191,6 +191,19 @@ public sealed class DriveOutputTests
         Assert.Contains("already has an output", again.Message, StringComparison.Ordinal);
     }
 
+    [Fact]
+    public void AttachOutput_WhoseFirstPushFails_IsNotAttached_AndCanBeRetried()
+    {
+        using var vt = new VirtualTime();
+        using var pilot = new TestPilot(vt.Clock);
+        pilot.DObject.Set(2000, 0);
+        Assert.Throws<IOException>(() => pilot.DObject.AttachOutput(new RecordingOutput(vt.Clock) { FailCommandAbove = 1000 }));
+        Assert.Null(pilot.DObject.Output);
+        var working = new RecordingOutput(vt.Clock);
+        pilot.DObject.AttachOutput(working);
+        Assert.Equal(["C 2000 0"], working.Calls);
+    }
+
     /// <summary>Records every call with its time; can fail or hang on demand.</summary>
     private sealed class RecordingOutput(DriveClock clock) : IDriveOutput
     {
