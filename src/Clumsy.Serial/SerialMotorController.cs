@@ -76,21 +76,12 @@ public sealed class SerialMotorController : ClumsyCore.IDriveOutput, IDisposable
         options ??= new SerialMotorControllerOptions();
         _writeTimeout = CheckOptions(options);
         Name = portName;
-        _port = new SerialPort(portName, baudRate, Parity.None, 8, StopBits.One)
-        {
-            Handshake = Handshake.None,
-            WriteTimeout = (int)Math.Ceiling(_writeTimeout.TotalMilliseconds),
-            ReadTimeout = SerialPort.InfiniteTimeout,
-            NewLine = "\n",
-        };
         try
         {
-            _port.Open();
-            _stream = _port.BaseStream;
+            (_port, _stream) = PortLink.Open(portName, baudRate, (int)Math.Ceiling(_writeTimeout.TotalMilliseconds));
         }
-        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException or InvalidOperationException)
+        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException or InvalidOperationException or ArgumentException)
         {
-            _port.Dispose();
             throw new IOException($"Motor controller on '{portName}': could not open the port at {baudRate} baud: {ex.Message}", ex);
         }
 

@@ -55,24 +55,16 @@ public sealed class SimulatedMotorController : IDisposable
         ArgumentOutOfRangeException.ThrowIfNegativeOrZero(baudRate);
         options ??= new SimulatedMotorControllerOptions();
         CheckOptions(options);
-        _port = new SerialPort(portName, baudRate, Parity.None, 8, StopBits.One)
-        {
-            Handshake = Handshake.None,
-            ReadTimeout = SerialPort.InfiniteTimeout,
-            WriteTimeout = (int)Math.Ceiling(options.ReplyWriteTimeout.TotalMilliseconds),
-        };
         try
         {
-            _port.Open();
+            (_port, _stream) = PortLink.Open(portName, baudRate, (int)Math.Ceiling(options.ReplyWriteTimeout.TotalMilliseconds));
         }
-        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException or InvalidOperationException)
+        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException or InvalidOperationException or ArgumentException)
         {
-            _port.Dispose();
             throw new IOException($"Simulated motor controller on '{portName}': could not open the port: {ex.Message}", ex);
         }
 
         Name = portName;
-        _stream = _port.BaseStream;
         _ownsStream = true;
         _sendReplies = options.SendReplies;
         (_reader, _timer) = Start(options);
