@@ -1,4 +1,4 @@
-// Drives a motor controller on a serial port: SerialVehicle PORT [SPEED_MM_S] [SECONDS] [BAUD]
+// Drives a motor controller on a serial port: SerialVehicle PORT [SPEED_MM_S] [SECONDS] [BAUD] [WATCHDOG_MS]
 // Prints "driving" once the first command went out, "done" at the end. The serial tests kill it
 // while it drives, to show that the controller's own timeout stops the motor.
 using System.Globalization;
@@ -6,9 +6,9 @@ using Clumsy.Serial;
 using ClumsyCore;
 using SerialVehicle;
 
-if (args.Length is < 1 or > 4)
+if (args.Length is < 1 or > 5)
 {
-    Console.Error.WriteLine("usage: SerialVehicle PORT [SPEED_MM_S=300] [SECONDS=10] [BAUD=115200]");
+    Console.Error.WriteLine("usage: SerialVehicle PORT [SPEED_MM_S=300] [SECONDS=10] [BAUD=115200] [WATCHDOG_MS=DriveTaskTimeout]");
     return 2;
 }
 
@@ -19,6 +19,11 @@ int baud = args.Length > 3 ? int.Parse(args[3], CultureInfo.InvariantCulture) : 
 // Declared first, so disposed last: the pilot's own stop reaches the motor before the port closes.
 using var motor = new SerialMotorController(args[0], baud);
 using var pilot = new SerialPilot();
+if (args.Length > 4)
+{
+    pilot.Timeout = TimeSpan.FromMilliseconds(int.Parse(args[4], CultureInfo.InvariantCulture)); // e.g. for a cold start on a loaded machine
+}
+
 pilot.DObject.AttachOutput(motor);
 
 DriveTask.WaitDriveTask(pilot.Cruise(speed, TimeSpan.FromSeconds(seconds), () => Console.WriteLine("driving")));

@@ -25,15 +25,22 @@ public sealed class SerialPilot : PilotBase
 
     /// <summary>
     /// A movement: drives at <paramref name="speed"/> for <paramref name="duration"/>, writing the
-    /// command once and then only ticking, so the controller's timeout is held off by keep-alives.
+    /// command only every <paramref name="rewriteEvery"/> control cycles and otherwise just ticking,
+    /// so that keep-alives hold the controller's timeout off in between. (A motor the controller
+    /// stopped by its timeout — the host stalled — starts again at the next write.)
     /// </summary>
     /// <param name="speed">mm/s.</param>
     /// <param name="duration">How long.</param>
     /// <param name="started">Called once, after the first control cycle wrote the command.</param>
+    /// <param name="rewriteEvery">Cycles between writes of the command, at least 1.</param>
     /// <returns>The movement, bound to this pilot.</returns>
-    public IEnumerable<bool> Cruise(double speed, TimeSpan duration, Action? started = null) => Bind(CruiseCore(speed, duration, started));
+    public IEnumerable<bool> Cruise(double speed, TimeSpan duration, Action? started = null, int rewriteEvery = 25)
+    {
+        ArgumentOutOfRangeException.ThrowIfNegativeOrZero(rewriteEvery);
+        return Bind(CruiseCore(speed, duration, started, rewriteEvery));
+    }
 
-    private IEnumerable<bool> CruiseCore(double speed, TimeSpan duration, Action? started)
+    private IEnumerable<bool> CruiseCore(double speed, TimeSpan duration, Action? started, int rewriteEvery)
     {
         long end = Clock.Timestamp + DriveClock.ToNanoseconds(duration);
         try
@@ -41,8 +48,13 @@ public sealed class SerialPilot : PilotBase
             DObject.Set(speed, 0);
             yield return true;
             started?.Invoke();
-            while (Clock.Timestamp < end)
+            for (int cycle = 1; Clock.Timestamp < end; cycle++)
             {
+                if (cycle % rewriteEvery == 0)
+                {
+                    DObject.Set(speed, 0);
+                }
+
                 yield return true;
             }
         }

@@ -16,6 +16,9 @@ namespace Clumsy.Serial.Tests;
 public sealed class PtyDriveTests(ITestOutputHelper output) : IDisposable
 {
     private const int Ticks = 150;
+
+    /// <summary>The controller timeout where it is not under test: long, so a starved host does not trip it.</summary>
+    private static readonly SimulatedMotorControllerOptions LongTimeout = new() { Timeout = TimeSpan.FromSeconds(10) };
     private readonly PtyPair _pty = PtyPair.Start();
 
     public void Dispose() => _pty.Dispose();
@@ -23,9 +26,9 @@ public sealed class PtyDriveTests(ITestOutputHelper output) : IDisposable
     [Fact]
     public void Commands_reach_the_controller_within_the_tick()
     {
-        using var sim = new SimulatedMotorController(_pty.B);
+        using var sim = new SimulatedMotorController(_pty.B, options: LongTimeout);
         using var motor = new SerialMotorController(_pty.A);
-        using var pilot = new SerialPilot();
+        using var pilot = new SerialPilot { Timeout = TimeSpan.FromSeconds(5) }; // the pilot's watchdog is not under test
         pilot.DObject.AttachOutput(motor);
 
         var received = new ConcurrentDictionary<int, long>();
@@ -56,7 +59,7 @@ public sealed class PtyDriveTests(ITestOutputHelper output) : IDisposable
 
         DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(Movement()), new DriveTaskOptions { Interval = TimeSpan.FromMilliseconds(20) });
         task.Wait();
-        Assert.True(sim.WaitUntil(s => s.Speed == 100 + Ticks, Sanity), $"the last set-point did not arrive; socat:\n{_pty.Log}");
+        Assert.True(SpinWait.SpinUntil(() => received.ContainsKey(100 + Ticks), Sanity), $"the last set-point did not arrive; socat:\n{_pty.Log}");
 
         var latencies = new List<double>();
         for (int i = 1; i <= Ticks; i++)
@@ -76,9 +79,9 @@ public sealed class PtyDriveTests(ITestOutputHelper output) : IDisposable
     [Fact]
     public void DriveStop_reaches_the_motor_within_a_tick()
     {
-        using var sim = new SimulatedMotorController(_pty.B);
+        using var sim = new SimulatedMotorController(_pty.B, options: LongTimeout);
         using var motor = new SerialMotorController(_pty.A);
-        using var pilot = new SerialPilot();
+        using var pilot = new SerialPilot { Timeout = TimeSpan.FromSeconds(5) }; // the pilot's watchdog is not under test
         pilot.DObject.AttachOutput(motor);
 
         var stops = new List<double>();
@@ -106,7 +109,7 @@ public sealed class PtyDriveTests(ITestOutputHelper output) : IDisposable
     {
         // Nobody reads the controller's end: socat's buffers and then the tty's fill up, and a write blocks.
         using var motor = new SerialMotorController(_pty.A, options: new SerialMotorControllerOptions { ReadReplies = false });
-        using var pilot = new SerialPilot();
+        using var pilot = new SerialPilot { Timeout = TimeSpan.FromSeconds(5) }; // the pilot's watchdog is not under test
         pilot.DObject.AttachOutput(motor);
         long started = Stopwatch.GetTimestamp();
         TimeoutException? ex = null;

@@ -68,7 +68,7 @@ public sealed class SerialMotorControllerTests : IDisposable
     [Fact]
     public void An_out_of_range_write_faults_the_movement_and_the_motor_is_zeroed()
     {
-        using var pilot = new SerialPilot();
+        using var pilot = new SerialPilot { Timeout = TimeSpan.FromSeconds(5) }; // the pilot's watchdog is not under test
         pilot.DObject.AttachOutput(_motor);
         IEnumerable<bool> Runaway()
         {
@@ -121,7 +121,7 @@ public sealed class SerialMotorControllerTests : IDisposable
     public void After_a_failed_write_the_next_frame_starts_on_a_fresh_line()
     {
         using var link = new StreamPair();
-        using var sim = new SimulatedMotorController(link.Controller);
+        using var sim = new SimulatedMotorController(link.Controller, new SimulatedMotorControllerOptions { Timeout = TimeSpan.FromSeconds(10) });
         var cutting = new CuttingStream(link.Host);
         using var motor = new SerialMotorController(cutting, new SerialMotorControllerOptions { ReadReplies = false });
         cutting.CutNext = true;

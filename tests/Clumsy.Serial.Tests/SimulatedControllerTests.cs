@@ -13,7 +13,9 @@ public sealed class SimulatedControllerTests : IDisposable
 
     public SimulatedControllerTests()
     {
-        _sim = new SimulatedMotorController(_link.Controller);
+        // A long timeout, so that a test thread starved on a loaded VM does not see one where it does
+        // not test it; the tests of the timeout set 100 ms with a T frame.
+        _sim = new SimulatedMotorController(_link.Controller, new SimulatedMotorControllerOptions { Timeout = TimeSpan.FromSeconds(10) });
         _link.Host.ReadTimeout = (int)Patience.TotalMilliseconds;
         _replies = new StreamReader(_link.Host, Encoding.ASCII);
     }
@@ -72,11 +74,12 @@ public sealed class SimulatedControllerTests : IDisposable
     [Fact]
     public void Silence_stops_the_motor_within_the_timeout_and_only_a_set_point_restarts_it()
     {
-        SendRaw(_link.Host, Frame("S 1 400 100"));
+        SendRaw(_link.Host, Frame("T 0 100") + Frame("S 1 400 100"));
         Assert.True(_sim.WaitForTimeoutStop(Patience));
         SimulatedMotorState s = _sim.State;
         Assert.Equal((0, 100, MotorStopCause.Timeout, 1L), (s.Speed, s.AngleMrad, s.StopCause, s.Timeouts)); // the angle is held
         Assert.InRange(s.SilenceBeforeStop, TimeSpan.FromMilliseconds(100), TimeSpan.FromMilliseconds(100) + Sanity);
+        Assert.Equal(Frame("A 0").TrimEnd('\n'), _replies.ReadLine());
         Assert.Equal(Frame("A 1").TrimEnd('\n'), _replies.ReadLine());
         Assert.Equal(Frame("X timeout").TrimEnd('\n'), _replies.ReadLine());
 
@@ -93,7 +96,7 @@ public sealed class SimulatedControllerTests : IDisposable
     [Fact]
     public void Keep_alives_hold_the_set_point_past_the_timeout()
     {
-        SendRaw(_link.Host, Frame("S 1 400 0"));
+        SendRaw(_link.Host, Frame("T 0 100") + Frame("S 1 400 0"));
         long start = Stopwatch.GetTimestamp();
         int seq = 2;
         while (Stopwatch.GetElapsedTime(start) < TimeSpan.FromMilliseconds(400))
@@ -111,7 +114,7 @@ public sealed class SimulatedControllerTests : IDisposable
     [Fact]
     public void Garbage_is_no_keep_alive()
     {
-        SendRaw(_link.Host, Frame("S 1 400 0"));
+        SendRaw(_link.Host, Frame("T 0 100") + Frame("S 1 400 0"));
         long start = Stopwatch.GetTimestamp();
         while (!_sim.State.StoppedByTimeout && Stopwatch.GetElapsedTime(start) < Patience)
         {
@@ -121,7 +124,7 @@ public sealed class SimulatedControllerTests : IDisposable
 
         SimulatedMotorState s = _sim.State;
         Assert.True(s.StoppedByTimeout);
-        Assert.Equal(1L, s.Frames);
+        Assert.Equal(2L, s.Frames);
         Assert.True(s.Errors >= 3);
         Assert.InRange(s.SilenceBeforeStop, TimeSpan.FromMilliseconds(100), TimeSpan.FromMilliseconds(100) + Sanity);
     }
@@ -140,7 +143,7 @@ public sealed class SimulatedControllerTests : IDisposable
     [Fact]
     public void The_timeout_fires_after_the_link_closes()
     {
-        SendRaw(_link.Host, Frame("S 1 400 0"));
+        SendRaw(_link.Host, Frame("T 0 100") + Frame("S 1 400 0"));
         Assert.True(_sim.WaitUntil(s => s.Speed == 400, Patience));
         _link.Host.Dispose();
         Assert.True(_sim.WaitForTimeoutStop(Patience));
@@ -158,7 +161,7 @@ public sealed class SimulatedControllerTests : IDisposable
                 causes.Add(e.State.StopCause);
             }
         };
-        SendRaw(_link.Host, Frame("S 1 400 0") + Frame("S 2 0 0") + Frame("S 3 300 0") + Frame("Z 4") + Frame("S 5 200 0"));
+        SendRaw(_link.Host, Frame("T 0 100") + Frame("S 1 400 0") + Frame("S 2 0 0") + Frame("S 3 300 0") + Frame("Z 4") + Frame("S 5 200 0"));
         Assert.True(_sim.WaitForTimeoutStop(Patience));
         Assert.True(SpinWait.SpinUntil(() => { lock (causes) { return causes.Count == 3; } }, Patience));
         Assert.Equal([MotorStopCause.SetPoint, MotorStopCause.Zero, MotorStopCause.Timeout], causes);
