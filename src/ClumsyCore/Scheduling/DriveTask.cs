@@ -733,22 +733,27 @@ public sealed partial class DriveTask
             }
         }
 
-        DriveTaskTelemetry.Failure(_logger, Name, what, ex);
+        Exception? zeroFailure = null;
         if (zeroNow && _listener is not null)
         {
             try
             {
-                _listener.OnStopping(this, StopReason.Faulted);
+                _listener.OnStopping(this, StopReason.Faulted); // zero first, log after
             }
             catch (Exception again)
             {
+                zeroFailure = again;
                 lock (_lock)
                 {
                     _suppressed.Add(again);
                 }
-
-                DriveTaskTelemetry.Failure(_logger, Name, "the vehicle failed to zero its drives after " + what, again);
             }
+        }
+
+        DriveTaskTelemetry.Failure(_logger, Name, what, ex);
+        if (zeroFailure is not null)
+        {
+            DriveTaskTelemetry.Failure(_logger, Name, "the vehicle failed to zero its drives after " + what, zeroFailure);
         }
     }
 
