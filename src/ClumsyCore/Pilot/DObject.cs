@@ -84,16 +84,7 @@ public sealed class DObject : DriveWriter
                 throw new InvalidOperationException($"Drive '{Name}' of pilot '{Pilot.Name}' already has an output attached.");
             }
 
-            (double v, double a) = Read();
-            if (v == 0 && a == 0)
-            {
-                output.Zero();
-            }
-            else
-            {
-                output.Command(v, a);
-            }
-
+            PushStateLocked(output);
             Volatile.Write(ref _output, output); // only once it has heard the drive's state
         }
 
@@ -133,7 +124,12 @@ public sealed class DObject : DriveWriter
         EnterOutput();
         try
         {
-            output.KeepAlive();
+            // Checked again under the output lock: a stop closes the gate before its zero takes this
+            // lock, so no keep-alive follows the zero.
+            if (Pilot.WritesAllowed())
+            {
+                output.KeepAlive();
+            }
         }
         finally
         {
@@ -169,7 +165,14 @@ public sealed class DObject : DriveWriter
     {
         if (Volatile.Read(ref _output) is not { } output || !Pilot.WritesAllowed())
         {
-            return TryWrite(apply, state); // no output, or refused anyway: never waits on the output
+            // No output, or refused anyway: never waits on the output.
+            bool written = TryWrite(apply, state);
+            if (written && Volatile.Read(ref _output) is { } attached)
+            {
+                PushCurrent(attached); // an output was attached meanwhile: it must hear this command too
+            }
+
+            return written;
         }
 
         EnterOutput();
@@ -202,10 +205,38 @@ public sealed class DObject : DriveWriter
             return;
         }
 
-        TimeSpan bound = Pilot.WatchedTimeout;
+        TimeSpan bound = DriveClock.ToTimeSpan(Pilot.WatchedTimeoutNs);
         if (!_outputLock.TryEnter(bound))
         {
             throw new TimeoutException($"Drive '{Name}' of pilot '{Pilot.Name}': its output has been busy for {bound.TotalMilliseconds:0.###} ms (an earlier call to it has not returned); the command was not sent.");
+        }
+    }
+
+    /// <summary>Pushes the drive's current state to <paramref name="output"/>, in order with its other calls.</summary>
+    private void PushCurrent(IDriveOutput output)
+    {
+        EnterOutput();
+        try
+        {
+            PushStateLocked(output);
+        }
+        finally
+        {
+            _outputLock.Exit();
+        }
+    }
+
+    /// <summary>Sends the drive's current state (a zero or a command) to <paramref name="output"/>; the caller holds the output lock.</summary>
+    private void PushStateLocked(IDriveOutput output)
+    {
+        (double v, double a) = Read();
+        if (v == 0 && a == 0)
+        {
+            output.Zero();
+        }
+        else
+        {
+            output.Command(v, a);
         }
     }
 

@@ -209,6 +209,18 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// </summary>
     public TimeSpan WatchedTimeout => DriveClock.ToTimeSpan(CurrentTimeoutNs());
 
+    /// <summary>As <see cref="WatchedTimeout"/>, ns, without copying the writers (for the write path).</summary>
+    internal long WatchedTimeoutNs
+    {
+        get
+        {
+            lock (GateLock)
+            {
+                return _current is null ? DriveClock.ToNanoseconds(Timeout) : _taskTimeoutNs;
+            }
+        }
+    }
+
     /// <summary>How many times every drive was zeroed.</summary>
     public long Zeroings => Interlocked.Read(ref _zeroings);
 
@@ -623,7 +635,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     }
 
     /// <summary>The timeout the watchdog applies now, ns.</summary>
-    private long CurrentTimeoutNs() => Observe().TimeoutNs;
+    private long CurrentTimeoutNs() => WatchedTimeoutNs;
 
     /// <summary>Zeroes every writer, side by side; a failing or hanging writer does not keep the others from being zeroed.</summary>
     /// <exception cref="AggregateException">Writers that failed, after all were tried.</exception>

@@ -74,17 +74,21 @@ internal sealed class ZeroingLanes : IDisposable
             return null;
         }
 
+        long deadline = System.Diagnostics.Stopwatch.GetTimestamp() + (long)(bound.TotalSeconds * System.Diagnostics.Stopwatch.Frequency);
         var round = new Round(entries.Length);
         List<Exception>? failures = null;
         var lanes = new Lane?[entries.Length];
+        List<int>? busy = null;
         for (int i = 0; i < entries.Length; i++)
         {
             lanes[i] = Volatile.Read(ref entries[i].Lane);
-            if (lanes[i] is { } lane && !lane.TryPost(round, i))
+            if (lanes[i] is { Exited: true })
             {
-                round.Skip(i);
-                (failures ??= []).Add(new TimeoutException(
-                    $"Pilot '{_pilot}': drive '{entries[i].Writer.Name}' is still inside an earlier Zero() that has not returned; it was not zeroed again."));
+                lanes[i] = null; // the pilot was disposed: zero it here, as a last resort
+            }
+            else if (lanes[i] is { } lane && !lane.TryPost(round, i))
+            {
+                (busy ??= []).Add(i); // zeroing for another stop right now, or hung: see below
             }
         }
 
@@ -96,7 +100,19 @@ internal sealed class ZeroingLanes : IDisposable
             }
         }
 
-        bool allDone = round.Wait(bound);
+        // A lane still busy with a concurrent stop's zeroing is waited for (within the bound) and asked
+        // again, so this stop too returns only once that drive is zero; one that stays busy is hung.
+        foreach (int i in busy ?? [])
+        {
+            if (!lanes[i]!.PostWhenIdle(round, i, deadline))
+            {
+                round.Skip(i);
+                (failures ??= []).Add(new TimeoutException(
+                    $"Pilot '{_pilot}': drive '{entries[i].Writer.Name}' is still inside an earlier Zero() that has not returned within {bound.TotalMilliseconds:0.###} ms; it was not zeroed again."));
+            }
+        }
+
+        bool allDone = round.Wait(deadline);
         for (int i = 0; i < entries.Length; i++)
         {
             if (round.Skipped(i))
@@ -201,10 +217,9 @@ internal sealed class ZeroingLanes : IDisposable
             Signal();
         }
 
-        /// <summary>Waits until every lane has answered or <paramref name="bound"/> has passed (real time).</summary>
-        public bool Wait(TimeSpan bound)
+        /// <summary>Waits until every lane has answered or the Stopwatch timestamp <paramref name="end"/> has passed.</summary>
+        public bool Wait(long end)
         {
-            long end = System.Diagnostics.Stopwatch.GetTimestamp() + (long)(bound.TotalSeconds * System.Diagnostics.Stopwatch.Frequency);
             lock (_lock)
             {
                 while (_remaining > 0)
@@ -253,12 +268,15 @@ internal sealed class ZeroingLanes : IDisposable
 
         public IDriveWriter Writer { get; } = writer;
 
+        /// <summary>Whether the lane's thread has ended or is ending (the pilot was disposed).</summary>
+        public bool Exited => _exit;
+
         public void Start() => _thread.UnsafeStart(this);
 
         /// <summary>Asks for one zeroing; false if the lane is still busy with an earlier one.</summary>
         public bool TryPost(Round round, int index)
         {
-            if (Interlocked.CompareExchange(ref _busy, 1, 0) != 0)
+            if (_exit || Interlocked.CompareExchange(ref _busy, 1, 0) != 0)
             {
                 return false;
             }
@@ -267,6 +285,26 @@ internal sealed class ZeroingLanes : IDisposable
             _index = index;
             Wake();
             return true;
+        }
+
+        /// <summary>Waits (until the Stopwatch timestamp <paramref name="deadline"/>) for the zeroing in flight to end, then posts.</summary>
+        public bool PostWhenIdle(Round round, int index, long deadline)
+        {
+            lock (_gate)
+            {
+                while (Volatile.Read(ref _busy) != 0 && !_exit)
+                {
+                    long left = deadline - System.Diagnostics.Stopwatch.GetTimestamp();
+                    if (left <= 0)
+                    {
+                        return false;
+                    }
+
+                    Monitor.Wait(_gate, TimeSpan.FromSeconds((double)left / System.Diagnostics.Stopwatch.Frequency));
+                }
+            }
+
+            return TryPost(round, index);
         }
 
         public void Exit()
@@ -282,7 +320,7 @@ internal sealed class ZeroingLanes : IDisposable
             lock (_gate)
             {
                 _requested = true;
-                Monitor.Pulse(_gate);
+                Monitor.PulseAll(_gate); // all: a PostWhenIdle waiter shares this monitor with the lane's thread
             }
         }
 
@@ -300,16 +338,30 @@ internal sealed class ZeroingLanes : IDisposable
                     _requested = false;
                 }
 
+                if (_round is not { } round)
+                {
+                    if (_exit)
+                    {
+                        return;
+                    }
+
+                    continue;
+                }
+
+                int index = _index; // read before the lane is free again
+                Exception? error = ZeroHere(Writer);
+                _round = null;
+                lock (_gate)
+                {
+                    Volatile.Write(ref _busy, 0);
+                    Monitor.PulseAll(_gate); // a concurrent stop may be waiting to post (PostWhenIdle)
+                }
+
+                round.Complete(index, error);
                 if (_exit)
                 {
                     return;
                 }
-
-                Round round = _round!;
-                Exception? error = ZeroHere(Writer);
-                _round = null;
-                Volatile.Write(ref _busy, 0);
-                round.Complete(_index, error);
             }
         }
     }

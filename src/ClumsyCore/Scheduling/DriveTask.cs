@@ -718,8 +718,10 @@ public sealed partial class DriveTask
         bool zeroNow;
         lock (_lock)
         {
-            if (_reason == StopReason.Faulted)
+            if (_reason is StopReason.Faulted or StopReason.StopRequested or StopReason.DriveStop or StopReason.Watchdog)
             {
+                // A fault, or a stop from outside (a safety stop among them), keeps its reason: the
+                // exception becomes the DriveStoppedException's inner one, never the outcome.
                 _suppressed.Add(ex);
                 zeroNow = false;
             }

@@ -269,18 +269,30 @@ public sealed class FaultInjectionTests
             case ExitPath.ConditionFired when !faultOccurred:
                 Assert.Equal(1, result);
                 break;
-            case ExitPath.StopToken or ExitPath.DriveStop or ExitPath.Watchdog when !faultOccurred:
-                Assert.IsType<DriveStoppedException>(thrown);
-                break;
-            case ExitPath.ConditionFired or ExitPath.StopToken or ExitPath.DriveStop or ExitPath.Watchdog when injected.TrueForAll(e => e is IOException):
-                // Only the zeroing failed: the stop keeps its reason and carries the failure (issue 14, defect 8).
-                var stopped = Assert.IsType<DriveStoppedException>(thrown);
+            case ExitPath.StopToken or ExitPath.DriveStop or ExitPath.Watchdog:
+                // A stop from outside keeps its reason whatever fails after it — a clean-up that throws,
+                // a drive that cannot be zeroed (issue 14, defect 8; the queue halts on that reason).
+                var outside = Assert.IsType<DriveStoppedException>(thrown);
                 Assert.Equal(ExpectedReason(path), task.StopReason);
-                Assert.Equal(ExpectedReason(path), stopped.Reason);
+                Assert.Equal(ExpectedReason(path), outside.Reason);
+                Assert.Equal(-1, task.stopped_reason);
+                if (writerFailsToZero)
+                {
+                    Assert.NotNull(outside.ZeroingFailure);
+                    Assert.Contains("brokenlink", outside.ZeroingFailure!.InnerExceptions[0].Message, StringComparison.Ordinal);
+                    Assert.Same(outside.ZeroingFailure, task.ZeroingFailure);
+                }
+
+                break;
+            case ExitPath.ConditionFired when injected.TrueForAll(e => e is IOException):
+                // Only the zeroing failed: the condition's stop keeps its reason and carries the failure.
+                var stopped = Assert.IsType<DriveStoppedException>(thrown);
+                Assert.Equal(StopReason.ConditionFired, task.StopReason);
+                Assert.Equal(StopReason.ConditionFired, stopped.Reason);
                 Assert.NotNull(stopped.ZeroingFailure);
                 Assert.Contains("brokenlink", stopped.ZeroingFailure!.InnerExceptions[0].Message, StringComparison.Ordinal);
                 Assert.Same(stopped.ZeroingFailure, task.ZeroingFailure);
-                Assert.Equal(path == ExitPath.ConditionFired ? 1 : -1, task.stopped_reason);
+                Assert.Equal(1, task.stopped_reason);
                 break;
             default:
                 if (faultOccurred)
