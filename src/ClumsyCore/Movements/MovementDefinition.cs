@@ -53,6 +53,21 @@ public abstract class MovementDefinition
         }
     }
 
+    /// <summary>Throws when <paramref name="value"/> is not within [<paramref name="min"/>, <paramref name="max"/>] (NaN included).</summary>
+    /// <param name="value">The value.</param>
+    /// <param name="name">The parameter's name.</param>
+    /// <param name="min">The least value allowed.</param>
+    /// <param name="max">The largest value allowed.</param>
+    /// <param name="unit">Its unit, for the message.</param>
+    /// <exception cref="ArgumentOutOfRangeException">The value is out of range; the message names the movement, the parameter and the range.</exception>
+    protected void RequireRange(double value, string name, double min, double max, string unit)
+    {
+        if (!(value >= min && value <= max))
+        {
+            throw new ArgumentOutOfRangeException(name, value, $"{GetType().Name}.{name} must be between {min} and {max} {unit}; it is {value}.");
+        }
+    }
+
     /// <summary>A sequence that carries its pilot.</summary>
     internal sealed class BoundSequence(PilotBase pilot, IEnumerable<bool> inner) : IEnumerable<bool>, IDriveTaskBinding
     {

@@ -145,14 +145,6 @@ public sealed class SteeringLineFollowing : MovementDefinition
         return Bind(pilot, Run(pilot, line, new Tuning(this, wb)));
     }
 
-    private static void RequireRange(double value, string name, double min, double max, string unit)
-    {
-        if (!(value >= min && value <= max))
-        {
-            throw new ArgumentOutOfRangeException(name, value, $"SteeringLineFollowing.{name} must be between {min} and {max} {unit}; it is {value}.");
-        }
-    }
-
     private static IEnumerable<bool> Run(PilotBase pilot, Line line, Tuning t)
     {
         DObject drive = pilot.DObject;

@@ -243,14 +243,6 @@ public sealed class SteeringPathFollowing : MovementDefinition
         }
     }
 
-    private static void RequireRange(double value, string name, double min, double max, string unit)
-    {
-        if (!(value >= min && value <= max))
-        {
-            throw new ArgumentOutOfRangeException(name, value, $"SteeringPathFollowing.{name} must be between {min} and {max} {unit}; it is {value}.");
-        }
-    }
-
     /// <summary>A snapshot of the tuning, taken when the sequence is made.</summary>
     internal readonly struct Tuning(SteeringPathFollowing m, double baseSpeed, double wheelbase)
     {

@@ -139,11 +139,7 @@ public sealed partial class DriveTask
         }
         catch (Exception ex)
         {
-            now = _hot.Clock.Timestamp;
-            RecordTick(k, start - deadline, now - start);
-            TryStop(StopReason.Faulted, -1, ex, $"the movement threw on tick {k}");
-            now = _hot.Clock.Timestamp;
-            return false;
+            return FailTick(k, deadline, start, ex, "the movement threw", ref now);
         }
 
         if (more && _listener is { } listener)
@@ -154,11 +150,7 @@ public sealed partial class DriveTask
             }
             catch (Exception ex)
             {
-                now = _hot.Clock.Timestamp;
-                RecordTick(k, start - deadline, now - start);
-                TryStop(StopReason.Faulted, -1, ex, $"the drive output's keep-alive failed on tick {k}");
-                now = _hot.Clock.Timestamp;
-                return false;
+                return FailTick(k, deadline, start, ex, "the drive output's keep-alive failed", ref now);
             }
         }
 
@@ -211,6 +203,16 @@ public sealed partial class DriveTask
 
         k = next;
         return true;
+    }
+
+    /// <summary>Records tick <paramref name="k"/> and faults the task with <paramref name="ex"/>; returns false (no next tick).</summary>
+    private bool FailTick(long k, long deadline, long start, Exception ex, string what, ref long now)
+    {
+        now = _hot.Clock.Timestamp;
+        RecordTick(k, start - deadline, now - start);
+        TryStop(StopReason.Faulted, -1, ex, $"{what} on tick {k}");
+        now = _hot.Clock.Timestamp;
+        return false;
     }
 
     private void OnOverrun(long tick, long overByNs, long missedSlots, long now)
