@@ -61,6 +61,50 @@ public sealed class PathFollowingTests(ITestOutputHelper output)
     }
 
     [Fact]
+    public void SharpJoint_IsRoundedAndTakenSlowly_WithoutStopping()
+    {
+        var corner = new AgvPath(PathSegment.Line(0, 0, 3000, 0), PathSegment.Line(3000, 0, 3000, 3000));
+        Assert.Equal(1, corner.SharpJointCount);
+        AgvPath rounded = corner.WithRoundedCorners(1000 / Math.Tan(0.75 * 1.2)); // what the movement does
+        Assert.Equal(0, rounded.SharpJointCount);
+        Assert.True(rounded.Length < corner.Length);
+
+        var clock = DriveClock.CreateVirtual();
+        using var p = clock.Participate("test");
+        using var vehicle = new SimulatedVehicle("sim", clock, Sim.Realistic(6));
+        var recorder = new TrajectoryRecorder(vehicle, Sim.Ms(10));
+        var task = DriveTask.WaitDriveTaskBegin(new SteeringPathFollowing { Pilot = vehicle, path = corner, basespeed = 1000 }.Follow());
+        task.DoUntil(Timeout(vehicle.Clock, TimeSpan.FromSeconds(120)));
+        Assert.Equal(0, task.Wait());
+        recorder.Dispose();
+
+        double least = double.PositiveInfinity;
+        double maxCross = 0;
+        foreach (SimulatedVehicleState s in recorder.Samples)
+        {
+            double v = Math.Abs(s.Speed) * Math.Cos(s.SteeringAngle);
+            if (s.X > 2500 && s.Y < 500)
+            {
+                least = Math.Min(least, v); // in the rounded corner
+            }
+
+            if (s.X > 1000 && s.Y < 2900)
+            {
+                maxCross = Math.Max(maxCross, Math.Abs(rounded.CrossTrack(s.X, s.Y)));
+            }
+        }
+
+        Pose end = vehicle.TruePose;
+        double finalError = Math.Sqrt(((end.X - 3000) * (end.X - 3000)) + ((end.Y - 3000) * (end.Y - 3000)));
+        output.WriteLine(FormattableString.Invariant($"sharp corner: final error {finalError:0.00} mm, cross-track to the rounded path ≤ {maxCross:0.00} mm, least speed in the corner {least:0} mm/s"));
+        Assert.True(finalError <= 10, $"final error {finalError:0.00} mm");
+        // 31 mm measured: the wheel swings 0.9 rad at 2 rad/s where the arc's curvature steps in; the
+        // profile does not plan for the steering rate yet (issue 12 keeps that open).
+        Assert.True(maxCross <= 40, $"cross-track {maxCross:0.00} mm");
+        Assert.InRange(least, 100, Math.Sqrt(400 * 794) * 1.15); // slowed for the arc, never stopped
+    }
+
+    [Fact]
     public void PathsAreValidated_WithMessagesThatNameTheProblem()
     {
         var gap = Assert.Throws<ArgumentException>(() => new AgvPath(PathSegment.Line(0, 0, 1000, 0), PathSegment.Line(1100, 0, 2000, 0)));

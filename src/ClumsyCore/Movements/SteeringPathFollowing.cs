@@ -21,6 +21,10 @@ namespace ClumsyCore;
 /// <para><b>Pose.</b> The movement uses the pose the pilot reports each cycle; it does not estimate the
 /// pose between localisation updates itself (a pilot whose localisation is slow should report a pose
 /// brought up to date from odometry).</para>
+/// <para><b>Sharp joints.</b> Where two pieces meet at an angle (not tangent-continuous) the path is
+/// rounded with an arc tangent to both (<see cref="AgvPath.WithRoundedCorners"/>) of radius
+/// <c>max(L / tan(0.75·maxSteer), lookahead / 2)</c>, smaller where the pieces are short, and the speed
+/// profile slows the vehicle for that arc like for any curve.</para>
 /// <para><b>Speed profile.</b> Computed once when the sequence is made, per 5 mm sample: at most
 /// |<see cref="basespeed"/>|, at most <c>√(a_lat / |κ|)</c> (<see cref="lateralAcceleration"/>) over the
 /// look-ahead window ahead (so it slows before a curve, not in it), a sharp joint taken as a turn of
@@ -105,7 +109,11 @@ public sealed class SteeringPathFollowing : MovementDefinition
         double wb = double.IsNaN(wheelbase) ? pilot.Wheelbase : wheelbase;
         RequireRange(wb, "wheelbase", 100, 20_000, "mm");
         var tuning = new Tuning(this, speed, wb);
-        return Bind(pilot, Run(pilot, p, tuning, Profile(p, tuning)));
+
+        // A sharp joint cannot be driven as drawn by a vehicle that steers a wheel: it is rounded with
+        // the tightest arc the steering comfortably takes (three quarters of maxSteer), or the look-ahead's half.
+        AgvPath followed = p.WithRoundedCorners(Math.Max(wb / Math.Tan(0.75 * maxSteer), lookahead / 2));
+        return Bind(pilot, Run(pilot, followed, tuning, Profile(followed, tuning)));
     }
 
     /// <summary>The speed limit at each sample (curvature, sharp joints, deceleration to the end), mm/s.</summary>

@@ -73,16 +73,78 @@ public sealed class AgvPath
         _y = [.. buffer.Y];
         _heading = [.. buffer.Heading];
         _curvature = [.. buffer.Curvature];
-        _s = new double[n];
-        for (int i = 1; i < n; i++)
-        {
-            double dx = _x[i] - _x[i - 1];
-            double dy = _y[i] - _y[i - 1];
-            _s[i] = _s[i - 1] + Math.Sqrt((dx * dx) + (dy * dy));
-        }
-
+        _s = ArcLengths(_x, _y);
         _sharpJoints = [.. sharp];
         Segments = list;
+        Length = _s[^1];
+    }
+
+    /// <summary>
+    /// A copy of <paramref name="source"/> whose sharp joints are rounded with arcs of (at most)
+    /// <paramref name="radius"/>, tangent to the pieces either side, so a vehicle that cannot turn on
+    /// the spot can follow it; the arc is made smaller where the pieces beside a joint are short.
+    /// </summary>
+    private AgvPath(AgvPath source, double radius)
+    {
+        var buffer = new SampleBuffer();
+        int from = 0;
+        int n = source._s.Length;
+        for (int k = 0; k < source._sharpJoints.Length; k++)
+        {
+            int j = source._sharpJoints[k];
+            double before = source._heading[Math.Max(0, j - 1)];
+            double after = source._heading[Math.Min(n - 1, j + 1)];
+            double turn = Math.IEEERemainder(after - before, 2 * Math.PI);
+            double half = Math.Min(Math.Abs(turn), 3.0) / 2;
+
+            // Room either side: half the way to the neighbouring joints (or all the way to the ends).
+            double prevS = k > 0 ? (source._s[source._sharpJoints[k - 1]] + source._s[j]) / 2 : source._s[0];
+            double nextS = k + 1 < source._sharpJoints.Length ? (source._s[j] + source._s[source._sharpJoints[k + 1]]) / 2 : source._s[n - 1];
+            double d = Math.Min(radius * Math.Tan(half), Math.Min(source._s[j] - prevS, nextS - source._s[j]) * 0.9);
+            double r = d / Math.Tan(half);
+            int a = j;
+            while (a > from && source._s[j] - source._s[a] < d)
+            {
+                a--;
+            }
+
+            int b = j;
+            while (b < n - 1 && source._s[b] - source._s[j] < d)
+            {
+                b++;
+            }
+
+            for (int i = from; i < a; i++)
+            {
+                buffer.Add(source._x[i], source._y[i], source._heading[i], source._curvature[i]);
+            }
+
+            // The arc from the tangent point before the joint to the one after it.
+            double ax = source._x[j] - (d * Math.Cos(before));
+            double ay = source._y[j] - (d * Math.Sin(before));
+            double side = Math.Sign(turn);
+            double cx = ax - (side * r * Math.Sin(before));
+            double cy = ay + (side * r * Math.Cos(before));
+            double a0 = Math.Atan2(ay - cy, ax - cx);
+            int steps = Math.Max(2, (int)Math.Ceiling(r * Math.Abs(2 * half) / Spacing));
+            for (int i = 0; i <= steps; i++)
+            {
+                double ang = a0 + (side * 2 * half * i / steps);
+                buffer.Add(cx + (r * Math.Cos(ang)), cy + (r * Math.Sin(ang)), before + (side * 2 * half * i / steps), side / r);
+            }
+
+            from = b + 1;
+        }
+
+        for (int i = from; i < n; i++)
+        {
+            buffer.Add(source._x[i], source._y[i], source._heading[i], source._curvature[i]);
+        }
+
+        (_x, _y, _heading, _curvature) = ([.. buffer.X], [.. buffer.Y], [.. buffer.Heading], [.. buffer.Curvature]);
+        _s = ArcLengths(_x, _y);
+        _sharpJoints = [];
+        Segments = source.Segments;
         Length = _s[^1];
     }
 
@@ -110,6 +172,23 @@ public sealed class AgvPath
 
     /// <summary>How many joints are sharp (not tangent-continuous).</summary>
     public int SharpJointCount => _sharpJoints.Length;
+
+    /// <summary>
+    /// This path with every sharp joint rounded by an arc of at most <paramref name="radius"/> mm (smaller
+    /// where the pieces beside the joint are short); the path itself when it has no sharp joint.
+    /// </summary>
+    /// <param name="radius">mm; 1 – 1e6.</param>
+    /// <returns>The rounded path, with no sharp joint.</returns>
+    /// <exception cref="ArgumentOutOfRangeException"><paramref name="radius"/> is out of range.</exception>
+    public AgvPath WithRoundedCorners(double radius)
+    {
+        if (!(radius >= 1 && radius <= 1e6))
+        {
+            throw new ArgumentOutOfRangeException(nameof(radius), radius, $"AgvPath.WithRoundedCorners: radius must be between 1 and 1000000 mm; it is {radius}.");
+        }
+
+        return _sharpJoints.Length == 0 ? this : new AgvPath(this, radius);
+    }
 
     /// <summary>Samples, for the movement.</summary>
     internal int Count => _s.Length;
@@ -202,6 +281,19 @@ public sealed class AgvPath
         }
 
         return i;
+    }
+
+    private static double[] ArcLengths(double[] x, double[] y)
+    {
+        var s = new double[x.Length];
+        for (int i = 1; i < x.Length; i++)
+        {
+            double dx = x[i] - x[i - 1];
+            double dy = y[i] - y[i - 1];
+            s[i] = s[i - 1] + Math.Sqrt((dx * dx) + (dy * dy));
+        }
+
+        return s;
     }
 
     /// <summary>Distance to chord i (clamped), the signed cross-track error and the fraction along it.</summary>
