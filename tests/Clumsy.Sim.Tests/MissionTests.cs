@@ -71,6 +71,19 @@ public sealed class MissionTests(ITestOutputHelper output)
     }
 
     [Fact]
+    public void CurvedAisles_PathActionsWithArcsAndANurbs_AllRowsDone_EndsAtTheCurvesEnd()
+    {
+        using var temp = new TempFolder();
+        (MissionResult result, string text, string folder) = RunVirtual(MissionFile("curved-aisles.json"), temp);
+        output.WriteLine(text);
+
+        Assert.Equal(0, result.ExitCode);
+        Assert.All(result.Rows, r => Assert.Equal(QueueItemState.Done, r.State));
+        AssertPng(Path.Combine(folder, "trajectory.png"));
+        AssertRunLog(Path.Combine(folder, "run.jsonl"), result, expectedEnd: (-6000, 2000));
+    }
+
+    [Fact]
     public void WatchdogStall_StalledRowFails_RestOfRowSkipped_QueueHalts_NextRowNotRun()
     {
         using var temp = new TempFolder();

@@ -1,3 +1,4 @@
+using ClumsyCore;
 namespace Clumsy.Sim.Missions;
 
 /// <summary>
@@ -72,6 +73,29 @@ internal sealed record LineAction(
 {
     /// <inheritdoc/>
     public override string Type => "line";
+}
+
+/// <summary>
+/// <c>path</c>: <c>SteeringPathFollowing</c> along lines, arcs and NURBS curves. Tuning values left
+/// null take the movement's defaults.
+/// </summary>
+internal sealed record PathAction(
+    int Index,
+    string Name,
+    IReadOnlyList<ConditionSpec> Until,
+    AgvPath Path,
+    double BaseSpeed,
+    double? Acceleration,
+    double? Deceleration,
+    double? LateralAcceleration,
+    double? Lookahead,
+    double? MaxSteer,
+    double? GoalTolerance,
+    double? CreepSpeed)
+    : ActionSpec(Index, Name, Until)
+{
+    /// <inheritdoc/>
+    public override string Type => "path";
 }
 
 /// <summary>What a <c>line</c> does when its obstacle condition stops it: wait until clear, then (optionally) drive on to dst.</summary>

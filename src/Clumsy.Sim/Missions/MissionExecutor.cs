@@ -19,6 +19,9 @@ internal sealed class MissionExecutor
     /// <summary>The line-following defaults, for tuning values a mission leaves out.</summary>
     private static readonly SteeringLineFollowing s_line = new();
 
+    /// <summary>The path movement's defaults, for tuning a mission leaves out.</summary>
+    private static readonly SteeringPathFollowing s_path = new();
+
     /// <summary>The SteerTo defaults.</summary>
     private static readonly SteerTo s_steer = new();
 
@@ -304,6 +307,19 @@ internal sealed class MissionExecutor
     private IEnumerable<bool> Movement(ActionSpec action) => action switch
     {
         LineAction l => LineMovement(l, l.SrcX, l.SrcY),
+        PathAction p => new SteeringPathFollowing
+        {
+            Pilot = _vehicle,
+            path = p.Path,
+            basespeed = p.BaseSpeed,
+            acceleration = p.Acceleration ?? s_path.acceleration,
+            deceleration = p.Deceleration ?? s_path.deceleration,
+            lateralAcceleration = p.LateralAcceleration ?? s_path.lateralAcceleration,
+            lookahead = p.Lookahead ?? s_path.lookahead,
+            maxSteer = p.MaxSteer ?? s_path.maxSteer,
+            goalTolerance = p.GoalTolerance ?? s_path.goalTolerance,
+            creepSpeed = p.CreepSpeed ?? s_path.creepSpeed,
+        }.Follow(),
         SteerAction s => new SteerTo
         {
             Pilot = _vehicle,

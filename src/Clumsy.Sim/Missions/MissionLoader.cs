@@ -1,3 +1,4 @@
+using ClumsyCore;
 using System.Globalization;
 using System.Reflection;
 using System.Text;
@@ -57,7 +58,13 @@ internal static class MissionLoader
     private static readonly string[] s_onObstacleKeys = ["waitClear", "resume", "maxStops"];
     private static readonly string[] s_obstacleConditionKeys = ["type", "distThres", "staleAfter", "fail"];
     private static readonly string[] s_timeoutConditionKeys = ["type", "ms", "fail"];
-    private static readonly string[] s_actionTypes = ["line", "steer", "wait", "waitClear", "stall", "fail"];
+    private static readonly string[] s_pathKeys = ["type", "name", "until", "segments", "basespeed", "acceleration", "deceleration", "lateralAcceleration", "lookahead", "maxSteer", "goalTolerance", "creepSpeed"];
+    private static readonly string[] s_segmentTypes = ["line", "arc", "nurbs"];
+    private static readonly string[] s_lineSegmentKeys = ["type", "x0", "y0", "x1", "y1"];
+    private static readonly string[] s_arcSegmentKeys = ["type", "cx", "cy", "radius", "startAngle", "endAngle", "x0", "y0", "x1", "y1", "turn"];
+    private static readonly string[] s_nurbsSegmentKeys = ["type", "degree", "controlPoints", "knots"];
+    private static readonly string[] s_controlPointKeys = ["x", "y", "weight"];
+    private static readonly string[] s_actionTypes = ["line", "path", "steer", "wait", "waitClear", "stall", "fail"];
     private static readonly string[] s_conditionTypes = ["obstacle", "timeout"];
 
     /// <summary>The vehicle options a mission may set: JSON key, property name, setter.</summary>
@@ -429,6 +436,7 @@ internal static class MissionLoader
         string[] keys = type switch
         {
             "line" => s_lineKeys,
+            "path" => s_pathKeys,
             "steer" => s_steerKeys,
             "wait" => s_waitKeys,
             "waitClear" => s_waitClearKeys,
@@ -444,6 +452,8 @@ internal static class MissionLoader
         {
             case "line":
                 return ReadLine(file, r, index, name, until);
+            case "path":
+                return ReadPath(file, r, index, name, until);
             case "steer":
                 double angle = r.Number("angle");
                 return new SteerAction(index, name ?? Invariant($"steer to {angle:0.###} rad"), until, angle, r.OptionalNumber("tolerance"), r.OptionalNumber("timeout"));
@@ -514,6 +524,108 @@ internal static class MissionLoader
             r.OptionalNumber("creepSpeed"),
             r.OptionalNumber("wheelbase"),
             recovery);
+    }
+
+    private static PathAction ReadPath(string file, JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)
+    {
+        IReadOnlyList<JsonElement> items = r.NonEmptyArray("segments", "segments (line, arc, nurbs)");
+        var segments = new List<PathSegment>(items.Count);
+        for (int i = 0; i < items.Count; i++)
+        {
+            segments.Add(ReadSegment(file, r.Where.Child(Invariant($"segments[{i}]")), items[i]));
+        }
+
+        AgvPath path;
+        try
+        {
+            path = new AgvPath(segments);
+        }
+        catch (ArgumentException ex)
+        {
+            throw r.FieldError("segments", SegmentMessage(ex));
+        }
+
+        return new PathAction(
+            index,
+            name ?? Invariant($"path of {segments.Count} segment(s), {path.Length:0} mm"),
+            until,
+            path,
+            r.Number("basespeed"),
+            r.OptionalNumber("acceleration"),
+            r.OptionalNumber("deceleration"),
+            r.OptionalNumber("lateralAcceleration"),
+            r.OptionalNumber("lookahead"),
+            r.OptionalNumber("maxSteer"),
+            r.OptionalNumber("goalTolerance"),
+            r.OptionalNumber("creepSpeed"));
+    }
+
+    /// <summary>One segment of a path action: a line, an arc (by centre and angles, or by its ends and a radius) or a NURBS curve.</summary>
+    private static PathSegment ReadSegment(string file, MissionLocation where, JsonElement element)
+    {
+        if (element.ValueKind != JsonValueKind.Object)
+        {
+            throw new MissionException(file, where, $"a segment must be a JSON object; it is {JsonObjectReader.Describe(element)}");
+        }
+
+        string type = element.TryGetProperty("type", out JsonElement t) && t.ValueKind == JsonValueKind.String
+            ? t.GetString()!
+            : throw new MissionException(file, where.Child("type"), $"required string field (one of: {string.Join(", ", s_segmentTypes)})");
+        string[] keys = type switch
+        {
+            "line" => s_lineSegmentKeys,
+            "arc" => s_arcSegmentKeys,
+            "nurbs" => s_nurbsSegmentKeys,
+            _ => throw new MissionException(file, where.Child("type"), $"unknown segment type '{type}' (known types: {string.Join(", ", s_segmentTypes)})"),
+        };
+        var r = new JsonObjectReader(file, where, element, $"a {type} segment", keys);
+        try
+        {
+            switch (type)
+            {
+                case "line":
+                    return PathSegment.Line(Coordinate(r, "x0"), Coordinate(r, "y0"), Coordinate(r, "x1"), Coordinate(r, "y1"));
+                case "arc" when r.OptionalElement("cx") is not null:
+                    return PathSegment.Arc(Coordinate(r, "cx"), Coordinate(r, "cy"), r.Number("radius"), r.Number("startAngle"), r.Number("endAngle"));
+                case "arc":
+                    string turn = r.OptionalString("turn") ?? throw r.FieldError("turn", "required (\"left\" or \"right\") for an arc given by its ends; or give cx, cy, radius, startAngle, endAngle");
+                    if (turn is not ("left" or "right"))
+                    {
+                        throw r.FieldError("turn", $"must be \"left\" or \"right\"; it is '{turn}'");
+                    }
+
+                    return PathSegment.ArcThrough(Coordinate(r, "x0"), Coordinate(r, "y0"), Coordinate(r, "x1"), Coordinate(r, "y1"), r.Number("radius"), turn == "left");
+                default:
+                    IReadOnlyList<JsonElement> points = r.NonEmptyArray("controlPoints", "control points {x, y, weight}");
+                    var control = new List<(double X, double Y, double Weight)>(points.Count);
+                    for (int i = 0; i < points.Count; i++)
+                    {
+                        var p = new JsonObjectReader(file, where.Child(Invariant($"controlPoints[{i}]")), points[i], "a control point", s_controlPointKeys);
+                        control.Add((Coordinate(p, "x"), Coordinate(p, "y"), p.OptionalNumber("weight") ?? 1));
+                    }
+
+                    IReadOnlyList<JsonElement> knotElements = r.NonEmptyArray("knots", "knot values");
+                    var knots = new List<double>(knotElements.Count);
+                    foreach (JsonElement k in knotElements)
+                    {
+                        knots.Add(k.ValueKind == JsonValueKind.Number ? k.GetDouble() : throw r.FieldError("knots", $"knots must be numbers; one is {JsonObjectReader.Describe(k)}"));
+                    }
+
+                    return PathSegment.Nurbs((int)r.Number("degree", 1, 3, "(degree)"), control, knots);
+            }
+        }
+        catch (ArgumentException ex)
+        {
+            throw new MissionException(file, where, SegmentMessage(ex), ex);
+        }
+    }
+
+    /// <summary>A path or segment error's message without the "(Parameter 'x')" tail.</summary>
+    private static string SegmentMessage(ArgumentException ex)
+    {
+        string m = ex.Message;
+        int at = m.IndexOf(" (Parameter '", StringComparison.Ordinal);
+        return (at >= 0 ? m[..at] : m).TrimEnd('.', ' ');
     }
 
     private static WaitClearAction ReadWaitClear(JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)

@@ -33,7 +33,30 @@ internal static class MissionPlots
                 seg.LineColor = Colors.Gray;
                 seg.LineWidth = 2;
                 seg.LinePattern = LinePattern.Dashed;
-                seg.LegendText = first ? "planned (line actions)" : string.Empty;
+                seg.LegendText = first ? "planned" : string.Empty;
+                first = false;
+            }
+            else if (action is PathAction p)
+            {
+                var xs = new List<double>();
+                var ys = new List<double>();
+                foreach (ClumsyCore.PathSegment s in p.Path.Segments)
+                {
+                    int n = Math.Max(2, (int)Math.Ceiling(s.Length / 50));
+                    for (int i = 0; i <= n; i++)
+                    {
+                        (double x, double y) = s.PointAt(s.Length * i / n);
+                        xs.Add(x / 1000);
+                        ys.Add(y / 1000);
+                    }
+                }
+
+                var curve = plt.Add.ScatterLine(xs.ToArray(), ys.ToArray());
+                curve.LineColor = Colors.Gray;
+                curve.LineWidth = 2;
+                curve.LinePattern = LinePattern.Dashed;
+                curve.MarkerSize = 0;
+                curve.LegendText = first ? "planned" : string.Empty;
                 first = false;
             }
         }
