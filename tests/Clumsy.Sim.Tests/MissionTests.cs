@@ -71,6 +71,38 @@ public sealed class MissionTests(ITestOutputHelper output)
     }
 
     [Fact]
+    public void DefaultMission_TruePoseStaysWithin20mmOfThePlannedLoop()
+    {
+        using var temp = new TempFolder();
+        (MissionResult result, _, string folder) = RunVirtual(null, temp);
+        Assert.Equal(0, result.ExitCode);
+
+        // The loop as the mission plans it: aisles joined by 1.5 m arcs.
+        var loop = new AgvPath(
+            PathSegment.Line(0, 0, 6500, 0),
+            PathSegment.Arc(6500, 1500, 1500, -Math.PI / 2, Math.PI / 2),
+            PathSegment.Line(6500, 3000, 0, 3000),
+            PathSegment.Arc(0, 1500, 1500, Math.PI / 2, 3 * Math.PI / 2));
+        double worst = 0;
+        int ticks = 0;
+        foreach (string line in File.ReadLines(Path.Combine(folder, "run.jsonl")))
+        {
+            using var doc = System.Text.Json.JsonDocument.Parse(line);
+            if (!doc.RootElement.TryGetProperty("x", out var x))
+            {
+                continue;
+            }
+
+            ticks++;
+            worst = Math.Max(worst, Math.Abs(loop.CrossTrack(x.GetDouble(), doc.RootElement.GetProperty("y").GetDouble())));
+        }
+
+        output.WriteLine($"largest distance from the planned loop over {ticks} ticks: {worst:0.0} mm");
+        Assert.True(ticks > 1000, "run.jsonl has too few ticks for the check to mean anything");
+        Assert.True(worst <= 20, $"{worst:0.0} mm from the planned loop");
+    }
+
+    [Fact]
     public void CurvedAisles_PathActionsWithArcsAndANurbs_AllRowsDone_EndsAtTheCurvesEnd()
     {
         using var temp = new TempFolder();
