@@ -74,8 +74,9 @@ public sealed class MissionTests(ITestOutputHelper output)
     public void DefaultMission_TruePoseStaysWithin20mmOfThePlannedLoop()
     {
         using var temp = new TempFolder();
-        (MissionResult result, _, string folder) = RunVirtual(null, temp);
+        (MissionResult result, string text, string folder) = RunVirtual(null, temp);
         Assert.Equal(0, result.ExitCode);
+        Assert.Contains("Path: largest distance from the planned path", text, StringComparison.Ordinal);
 
         // The loop as the mission plans it: aisles joined by 1.5 m arcs.
         var loop = new AgvPath(
@@ -94,7 +95,13 @@ public sealed class MissionTests(ITestOutputHelper output)
             }
 
             ticks++;
-            worst = Math.Max(worst, Math.Abs(loop.CrossTrack(x.GetDouble(), doc.RootElement.GetProperty("y").GetDouble())));
+            double own = loop.CrossTrack(x.GetDouble(), doc.RootElement.GetProperty("y").GetDouble());
+            double logged = doc.RootElement.GetProperty("xtrack").GetDouble();
+            // The logged xtrack is measured against the running action's own piece of the plan: the same
+            // as against the whole loop, but for a stop a little past a piece's end (counted there).
+            Assert.InRange(Math.Abs(logged - own), 0, 5);
+
+            worst = Math.Max(worst, Math.Max(Math.Abs(own), Math.Abs(logged)));
         }
 
         output.WriteLine($"largest distance from the planned loop over {ticks} ticks: {worst:0.0} mm");
@@ -273,7 +280,7 @@ public sealed class MissionTests(ITestOutputHelper output)
     {
         List<JsonElement> records = ReadRunLog(path);
         Assert.Equal(result.Ticks.Ticks, records.Count);
-        string[] keys = ["timeMs", "row", "action", "phase", "x", "y", "heading", "measX", "measY", "measHeading", "cmdSpeed", "cmdAngle", "speed", "steering", "latenessUs"];
+        string[] keys = ["timeMs", "row", "action", "phase", "x", "y", "heading", "measX", "measY", "measHeading", "cmdSpeed", "cmdAngle", "speed", "steering", "latenessUs", "xtrack"];
         Assert.Equal(keys, records[0].EnumerateObject().Select(p => p.Name));
 
         double lastTime = double.NegativeInfinity;

@@ -21,9 +21,23 @@ internal static class MissionPlots
     /// <param name="samples">The tick samples.</param>
     /// <param name="stops">Where the vehicle was stopped.</param>
     /// <param name="end">The true pose at the end.</param>
-    public static void Trajectory(string path, Mission mission, IReadOnlyList<TickSample> samples, IReadOnlyList<StopMarker> stops, ClumsyCore.Pose end)
+    /// <param name="crossTrack">Each sample's cross-track error, mm (the largest is marked).</param>
+    public static void Trajectory(string path, Mission mission, IReadOnlyList<TickSample> samples, IReadOnlyList<StopMarker> stops, ClumsyCore.Pose end, IReadOnlyList<double> crossTrack)
     {
         var plt = new Plot();
+        if (crossTrack.Count > 0)
+        {
+            int worst = 0;
+            for (int i = 1; i < crossTrack.Count; i++)
+            {
+                worst = Math.Abs(crossTrack[i]) > Math.Abs(crossTrack[worst]) ? i : worst;
+            }
+
+            SimulatedVehicleState w = samples[worst].State;
+            var mark = plt.Add.Marker(w.X / 1000, w.Y / 1000, MarkerShape.OpenDiamond, 14, Colors.Purple);
+            mark.LegendText = string.Create(CultureInfo.InvariantCulture, $"largest distance from the plan: {Math.Abs(crossTrack[worst]):0.0} mm");
+        }
+
         bool first = true;
         foreach ((_, ActionSpec action) in mission.AllActions)
         {

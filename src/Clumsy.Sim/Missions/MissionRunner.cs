@@ -100,7 +100,8 @@ public sealed class MissionRunner
         TickSummary ticks = TickStatistics.Merge(tasks);
         TaskTicks[] perTask = [.. tasks.Select(t => new TaskTicks(t.Name, t.Statistics))];
         var files = new List<string>();
-        List<string> problems = WriteFiles(mission, outcome, ticks, files);
+        double[] crossTrack = new PlannedPath(mission).CrossTracks(outcome.Recorder.Ticks);
+        List<string> problems = WriteFiles(mission, outcome, ticks, crossTrack, files);
         int exit = outcome.Interrupted ? 130 : outcome.Rows.All(r => r.State == QueueItemState.Done) && problems.Count == 0 ? 0 : 1;
         var result = new MissionResult(
             exit,
@@ -112,7 +113,13 @@ public sealed class MissionRunner
             outcome.EndPose,
             outcome.Interrupted || outcome.TimedOut,
             files);
-        var facts = new SummaryFacts(wall.Elapsed, outcome.Recorder.TickCount, outcome.Odometer, outcome.Collided, outcome.MinClearance, outcome.StopReason, problems);
+        int worst = crossTrack.Length == 0 ? -1 : Array.IndexOf(crossTrack, crossTrack.MaxBy(Math.Abs));
+        TickSample? worstTick = worst < 0 ? null : outcome.Recorder.Ticks[worst];
+        var facts = new SummaryFacts(wall.Elapsed, outcome.Recorder.TickCount, outcome.Odometer, outcome.Collided, outcome.MinClearance, outcome.StopReason, problems)
+        {
+            MaxCrossTrack = worst < 0 ? 0 : Math.Abs(crossTrack[worst]),
+            MaxCrossTrackAt = worstTick,
+        };
         MissionSummary.Write(_output, mission, _options, result, facts);
         return result;
     }
@@ -253,13 +260,13 @@ public sealed class MissionRunner
     }
 
     /// <summary>Writes run.jsonl, trajectory.png and timing.png; returns the problems (a file that could not be written).</summary>
-    private List<string> WriteFiles(Mission mission, RunOutcome outcome, TickSummary ticks, List<string> files)
+    private List<string> WriteFiles(Mission mission, RunOutcome outcome, TickSummary ticks, double[] crossTrack, List<string> files)
     {
         var problems = new List<string>();
         IReadOnlyList<TickSample> samples = outcome.Recorder.Ticks;
         IReadOnlyList<StopMarker> stops = outcome.Recorder.Stops;
-        Write("run.jsonl", path => RunLog.Write(path, samples));
-        Write("trajectory.png", path => MissionPlots.Trajectory(path, mission, samples, stops, outcome.EndPose));
+        Write("run.jsonl", path => RunLog.Write(path, samples, crossTrack));
+        Write("trajectory.png", path => MissionPlots.Trajectory(path, mission, samples, stops, outcome.EndPose, crossTrack));
         Write("timing.png", path => MissionPlots.Timing(path, mission, ticks, _options.VirtualTime));
         return problems;
 

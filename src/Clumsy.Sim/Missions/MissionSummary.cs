@@ -68,6 +68,11 @@ internal static class MissionSummary
         string clearance = double.IsPositiveInfinity(facts.MinClearance) ? "no obstacle in the world" : string.Create(inv, $"closest approach to an obstacle {facts.MinClearance:0} mm");
         w.WriteLine();
         w.WriteLine(string.Create(inv, $"End: true pose ({end.X:0.0}, {end.Y:0.0}) mm, heading {end.Heading * 180 / Math.PI:0.0}°, {fromStart:0} mm from the start; odometer {facts.Odometer / 1000:0.00} m; {(facts.Collided ? "COLLIDED with an obstacle" : "no collision")}, {clearance}"));
+        if (facts.MaxCrossTrackAt is { } at)
+        {
+            w.WriteLine(string.Create(inv, $"Path: largest distance from the planned path {facts.MaxCrossTrack:0.0} mm (row {at.Row}, action {at.Action}, at {at.TimeNs / 1e9:0.00} s; xtrack in run.jsonl)"));
+        }
+
         w.WriteLine(string.Create(inv, $"Files: {string.Join(", ", result.OutputFiles)} ({facts.TickSamples} ticks recorded)"));
         foreach (string problem in facts.Problems)
         {
@@ -106,4 +111,11 @@ internal static class MissionSummary
 /// <param name="MinClearance">Least clearance to an obstacle, mm (infinity if none).</param>
 /// <param name="StopReason">Why the queue was stopped, or null.</param>
 /// <param name="Problems">Output files that could not be written.</param>
-internal sealed record SummaryFacts(TimeSpan Wall, int TickSamples, double Odometer, bool Collided, double MinClearance, string? StopReason, IReadOnlyList<string> Problems);
+internal sealed record SummaryFacts(TimeSpan Wall, int TickSamples, double Odometer, bool Collided, double MinClearance, string? StopReason, IReadOnlyList<string> Problems)
+{
+    /// <summary>The largest distance of the true pose from the planned path over the run, mm.</summary>
+    public double MaxCrossTrack { get; init; }
+
+    /// <summary>The tick where it was largest, or null without ticks.</summary>
+    public TickSample? MaxCrossTrackAt { get; init; }
+}

@@ -12,21 +12,24 @@ namespace Clumsy.Sim.Missions;
 /// <c>x</c>, <c>y</c> (mm), <c>heading</c> (rad) — the true pose of the rear-axle centre —,
 /// <c>measX</c>, <c>measY</c>, <c>measHeading</c> (the last pose the localisation reported),
 /// <c>cmdSpeed</c> (mm/s), <c>cmdAngle</c> (rad), <c>speed</c> (actual wheel speed, mm/s),
-/// <c>steering</c> (actual steering angle, rad), <c>latenessUs</c>. Values are rounded to µm, µrad
-/// and ns; the same run gives the same bytes.
+/// <c>steering</c> (actual steering angle, rad), <c>latenessUs</c>, <c>xtrack</c> (signed distance of the
+/// true pose from the planned path, mm, positive left of the direction of travel; see
+/// <see cref="PlannedPath"/>). Values are rounded to µm, µrad and ns; the same run gives the same bytes.
 /// </remarks>
 internal static class RunLog
 {
     /// <summary>Writes the samples to <paramref name="path"/>, replacing the file.</summary>
     /// <param name="path">The file.</param>
     /// <param name="samples">The tick samples, in order.</param>
-    public static void Write(string path, IReadOnlyList<TickSample> samples)
+    /// <param name="crossTrack">Each sample's cross-track error, mm.</param>
+    public static void Write(string path, IReadOnlyList<TickSample> samples, IReadOnlyList<double> crossTrack)
     {
         using var stream = new FileStream(path, FileMode.Create, FileAccess.Write, FileShare.Read, 1 << 16);
         var options = new JsonWriterOptions { Indented = false, Encoder = JavaScriptEncoder.UnsafeRelaxedJsonEscaping, SkipValidation = false };
         using var writer = new Utf8JsonWriter(stream, options);
-        foreach (TickSample s in samples)
+        for (int i = 0; i < samples.Count; i++)
         {
+            TickSample s = samples[i];
             writer.WriteStartObject();
             writer.WriteNumber("timeMs", Math.Round(s.TimeNs / 1e6, 6));
             writer.WriteNumber("row", s.Row);
@@ -43,6 +46,7 @@ internal static class RunLog
             writer.WriteNumber("speed", Math.Round(s.State.Speed, 3));
             writer.WriteNumber("steering", Math.Round(s.State.SteeringAngle, 6));
             writer.WriteNumber("latenessUs", Math.Round(s.LatenessNs / 1e3, 3));
+            writer.WriteNumber("xtrack", Math.Round(crossTrack[i], 3));
             writer.WriteEndObject();
             writer.Flush();
             stream.WriteByte((byte)'\n');
