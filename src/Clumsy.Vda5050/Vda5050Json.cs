@@ -1,0 +1,248 @@
+using System.Globalization;
+using System.Text;
+using System.Text.Json;
+using System.Text.Json.Nodes;
+using System.Text.Json.Serialization;
+using Json.Schema;
+
+namespace Clumsy.Vda5050;
+
+/// <summary>
+/// Reading and writing VDA 5050 messages with System.Text.Json (source-generated). Incoming
+/// <c>order</c> and <c>instantActions</c> messages are checked against the embedded 2.1.0 schemas
+/// before they are read, so a malformed message becomes a <c>validationError</c> that names the
+/// message (headerId, topic and, where readable, orderId and orderUpdateId) rather than an exception.
+/// </summary>
+/// <remarks><b>Threads.</b> Every member may be called from any thread at the same time.</remarks>
+public static class Vda5050Json
+{
+    /// <summary>The topic name of orders.</summary>
+    public const string OrderTopic = "order";
+
+    /// <summary>The topic name of instant actions.</summary>
+    public const string InstantActionsTopic = "instantActions";
+
+    /// <summary>How many schema errors a validationError's description lists at most.</summary>
+    private const int MaxListedErrors = 5;
+
+    /// <summary>Writes a message as JSON (nulls left out).</summary>
+    /// <param name="message">The message.</param>
+    /// <returns>UTF-8 JSON.</returns>
+    /// <exception cref="NotSupportedException">The message is of a type this library does not define.</exception>
+    public static byte[] SerializeToUtf8(Vda5050Message message)
+    {
+        ArgumentNullException.ThrowIfNull(message);
+        return JsonSerializer.SerializeToUtf8Bytes(message, message.GetType(), Vda5050JsonContext.Default);
+    }
+
+    /// <summary>Writes a message as a JSON string (nulls left out).</summary>
+    /// <param name="message">The message.</param>
+    /// <returns>JSON.</returns>
+    public static string Serialize(Vda5050Message message) => Encoding.UTF8.GetString(SerializeToUtf8(message));
+
+    /// <summary>Reads a message without schema checks (for messages this library wrote itself, and tests).</summary>
+    /// <typeparam name="T">The message type.</typeparam>
+    /// <param name="json">JSON.</param>
+    /// <returns>The message.</returns>
+    /// <exception cref="JsonException">Not a valid message of that type.</exception>
+    public static T Deserialize<T>(string json)
+        where T : Vda5050Message
+    {
+        ArgumentNullException.ThrowIfNull(json);
+        return (T)(JsonSerializer.Deserialize(json, typeof(T), Vda5050JsonContext.Default)
+            ?? throw new JsonException("The message is JSON null."));
+    }
+
+    /// <summary>Reads and checks an incoming order (§6.6.4.1: schema, JSON types).</summary>
+    /// <param name="utf8Json">The payload.</param>
+    /// <returns>The order, or the validationError to report.</returns>
+    public static ParseResult<Order> ParseOrder(ReadOnlySpan<byte> utf8Json) => Parse<Order>(utf8Json, OrderTopic, static _ => { });
+
+    /// <summary>Reads and checks an incoming instantActions message; the older key <c>instantActions</c> is read as <c>actions</c>.</summary>
+    /// <param name="utf8Json">The payload.</param>
+    /// <returns>The message, or the validationError to report.</returns>
+    public static ParseResult<InstantActions> ParseInstantActions(ReadOnlySpan<byte> utf8Json) =>
+        Parse<InstantActions>(utf8Json, InstantActionsTopic, static o =>
+        {
+            // 2.0 masters (and 1.x habits) send the array under "instantActions"; 2.x names it "actions".
+            if (!o.ContainsKey("actions") && o.TryGetPropertyValue("instantActions", out JsonNode? legacy))
+            {
+                o.Remove("instantActions");
+                o["actions"] = legacy;
+            }
+        });
+
+    private static ParseResult<T> Parse<T>(ReadOnlySpan<byte> utf8Json, string topic, Action<JsonObject> normalize)
+        where T : Vda5050Message
+    {
+        JsonObject obj;
+        try
+        {
+            JsonNode? node = JsonNode.Parse(utf8Json);
+            if (node is not JsonObject o)
+            {
+                return ParseResult<T>.Fail(Invalid(topic, null, $"The {topic} message is not a JSON object."));
+            }
+
+            obj = o;
+        }
+        catch (JsonException e)
+        {
+            return ParseResult<T>.Fail(Invalid(topic, null, $"The {topic} message is not valid JSON: {e.Message}"));
+        }
+
+        normalize(obj);
+        using JsonDocument doc = JsonDocument.Parse(obj.ToJsonString());
+        EvaluationResults results = Vda5050Schemas.Get(topic).Evaluate(doc.RootElement, new EvaluationOptions { OutputFormat = OutputFormat.List });
+        if (!results.IsValid)
+        {
+            return ParseResult<T>.Fail(Invalid(topic, obj, $"The {topic} message does not match the VDA 5050 2.1.0 schema: {Describe(results)}"));
+        }
+
+        try
+        {
+            T message = (T)(doc.RootElement.Deserialize(typeof(T), Vda5050JsonContext.Default)
+                ?? throw new JsonException("null"));
+            return ParseResult<T>.Ok(message);
+        }
+        catch (JsonException e)
+        {
+            return ParseResult<T>.Fail(Invalid(topic, obj, $"The {topic} message cannot be read: {e.Message}"));
+        }
+    }
+
+    /// <summary>A validationError (WARNING, §6.6.4.1) naming the message as far as it can be read.</summary>
+    private static Vda5050Error Invalid(string topic, JsonObject? obj, string description)
+    {
+        var refs = new List<Reference> { new("topic", topic) };
+        if (obj is not null)
+        {
+            AddScalar(refs, obj, "headerId");
+            AddScalar(refs, obj, "orderId");
+            AddScalar(refs, obj, "orderUpdateId");
+        }
+
+        return new Vda5050Error
+        {
+            ErrorType = ErrorTypes.ValidationError,
+            ErrorLevel = ErrorLevel.Warning,
+            ErrorReferences = refs,
+            ErrorDescription = description,
+        };
+    }
+
+    private static void AddScalar(List<Reference> refs, JsonObject obj, string key)
+    {
+        if (obj.TryGetPropertyValue(key, out JsonNode? n) && n is JsonValue v)
+        {
+            string? text = v.GetValueKind() switch
+            {
+                JsonValueKind.String => v.GetValue<string>(),
+                JsonValueKind.Number => v.ToJsonString(),
+                _ => null,
+            };
+            if (text is not null)
+            {
+                refs.Add(new Reference(key, text));
+            }
+        }
+    }
+
+    private static string Describe(EvaluationResults results)
+    {
+        var lines = new List<string>();
+        foreach (EvaluationResults d in results.Details ?? [])
+        {
+            if (d.Errors is null)
+            {
+                continue;
+            }
+
+            foreach (KeyValuePair<string, string> e in d.Errors)
+            {
+                lines.Add(string.Create(CultureInfo.InvariantCulture, $"{(d.InstanceLocation.ToString() is { Length: > 0 } p ? p : "/")}: {e.Value}"));
+            }
+        }
+
+        int total = lines.Count;
+        string listed = string.Join("; ", lines.Distinct().Take(MaxListedErrors));
+        return total > MaxListedErrors ? $"{listed}; … ({total} errors)" : listed;
+    }
+}
+
+/// <summary>The result of reading an incoming message: the message, or the error to report.</summary>
+/// <typeparam name="T">The message type.</typeparam>
+/// <remarks><b>Threads.</b> Immutable once made; any thread.</remarks>
+public sealed class ParseResult<T>
+    where T : Vda5050Message
+{
+    private ParseResult(T? message, Vda5050Error? error)
+    {
+        Message = message;
+        Error = error;
+    }
+
+    /// <summary>The message, when it was read.</summary>
+    public T? Message { get; }
+
+    /// <summary>The validationError, when it was not.</summary>
+    public Vda5050Error? Error { get; }
+
+    /// <summary>A message that was read.</summary>
+    internal static ParseResult<T> Ok(T message) => new(message, null);
+
+    /// <summary>A message that was refused.</summary>
+    internal static ParseResult<T> Fail(Vda5050Error error) => new(null, error);
+}
+
+/// <summary>The official VDA 5050 2.1.0 JSON schemas, embedded in this assembly (MIT, see schemas/2.1.0/SOURCE.md).</summary>
+/// <remarks><b>Threads.</b> Any thread; each schema is built once.</remarks>
+public static class Vda5050Schemas
+{
+    /// <summary>The schema names: the topics.</summary>
+    public static IReadOnlyList<string> Names { get; } = ["connection", "factsheet", "instantActions", "order", "state", "visualization"];
+
+    private static readonly Dictionary<string, Lazy<JsonSchema>> s_schemas = Names.ToDictionary(
+        n => n,
+        n => new Lazy<JsonSchema>(() => Build(n), LazyThreadSafetyMode.ExecutionAndPublication),
+        StringComparer.Ordinal);
+
+    /// <summary>The text of one schema as shipped.</summary>
+    /// <param name="name">A topic, e.g. <c>state</c>.</param>
+    /// <returns>The schema's JSON text.</returns>
+    /// <exception cref="ArgumentException">No such schema.</exception>
+    public static string Text(string name)
+    {
+        if (!Names.Contains(name))
+        {
+            throw new ArgumentException($"There is no VDA 5050 2.1.0 schema '{name}'; there are {string.Join(", ", Names)}.", nameof(name));
+        }
+
+        using Stream s = typeof(Vda5050Schemas).Assembly.GetManifestResourceStream($"Clumsy.Vda5050.schemas.2.1.0.{name}.schema")
+            ?? throw new InvalidOperationException($"The embedded schema {name}.schema is missing from the assembly.");
+        using var reader = new StreamReader(s, Encoding.UTF8);
+        return reader.ReadToEnd();
+    }
+
+    /// <summary>One schema, built.</summary>
+    /// <param name="name">A topic, e.g. <c>order</c>.</param>
+    /// <returns>The schema.</returns>
+    /// <exception cref="ArgumentException">No such schema.</exception>
+    public static JsonSchema Get(string name) =>
+        s_schemas.TryGetValue(name, out Lazy<JsonSchema>? s) ? s.Value : throw new ArgumentException($"There is no VDA 5050 2.1.0 schema '{name}'.", nameof(name));
+
+    private static JsonSchema Build(string name) =>
+        JsonSchema.FromText(Text(name), new BuildOptions { SchemaRegistry = new SchemaRegistry() }, new Uri($"urn:clumsy:vda5050:2.1.0:{name}"));
+}
+
+/// <summary>The source-generated serializer context of every message type.</summary>
+[JsonSourceGenerationOptions(DefaultIgnoreCondition = JsonIgnoreCondition.WhenWritingNull, NumberHandling = JsonNumberHandling.Strict)]
+[JsonSerializable(typeof(Order))]
+[JsonSerializable(typeof(InstantActions))]
+[JsonSerializable(typeof(State))]
+[JsonSerializable(typeof(Connection))]
+[JsonSerializable(typeof(Factsheet))]
+[JsonSerializable(typeof(Visualization))]
+internal sealed partial class Vda5050JsonContext : JsonSerializerContext
+{
+}

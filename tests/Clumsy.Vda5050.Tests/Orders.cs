@@ -1,0 +1,40 @@
+namespace Clumsy.Vda5050.Tests;
+
+/// <summary>Builds orders for tests: metres, the protocol's units.</summary>
+internal static class Orders
+{
+    public const string Map = "floor1";
+
+    /// <summary>An order through the given points: nodes n0, n1, … (sequenceIds 0, 2, …), edges e0, e1, … (1, 3, …), all released unless <paramref name="released"/> says how many nodes are.</summary>
+    public static Order Line(string orderId, long updateId, params (double X, double Y)[] points) => Line(orderId, updateId, points.Length, 0, points);
+
+    /// <summary>As <see cref="Line(string, long, (double, double)[])"/>, with the first <paramref name="releasedNodes"/> nodes released and numbering from node index <paramref name="firstIndex"/>.</summary>
+    public static Order Line(string orderId, long updateId, int releasedNodes, int firstIndex, params (double X, double Y)[] points)
+    {
+        var order = new Order { OrderId = orderId, OrderUpdateId = updateId };
+        for (int i = 0; i < points.Length; i++)
+        {
+            int k = firstIndex + i;
+            order.Nodes.Add(new Node
+            {
+                NodeId = $"n{k}",
+                SequenceId = 2 * k,
+                Released = i < releasedNodes,
+                NodePosition = new NodePosition { X = points[i].X, Y = points[i].Y, MapId = Map, AllowedDeviationXY = 0.1 },
+            });
+            if (i > 0)
+            {
+                order.Edges.Add(new Edge
+                {
+                    EdgeId = $"e{k - 1}",
+                    SequenceId = (2 * k) - 1,
+                    Released = i < releasedNodes,
+                    StartNodeId = $"n{k - 1}",
+                    EndNodeId = $"n{k}",
+                });
+            }
+        }
+
+        return order;
+    }
+}
