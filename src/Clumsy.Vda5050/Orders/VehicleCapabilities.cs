@@ -1,0 +1,180 @@
+using System.Globalization;
+
+namespace Clumsy.Vda5050;
+
+/// <summary>
+/// What a vehicle can do with an order, for the checks of §6.6.4.2 (an order with actions it
+/// cannot perform or fields it cannot use is refused with <c>orderError</c>) and for node
+/// traversal (§6.10.2). Lengths in metres, angles in radians, as in the messages.
+/// </summary>
+/// <remarks>
+/// <para>A Clumsy vehicle drives straight from node to node, forwards or (edge orientation π,
+/// tangential) backwards; it does not turn on the spot and does not follow NURBS trajectories yet.
+/// So it needs every node's <c>nodePosition</c> on its own map, refuses edges with a
+/// <c>trajectory</c> or of zero length, and refuses a node <c>theta</c> it cannot arrive with.</para>
+/// <para><b>Threads.</b> Immutable; any thread.</para>
+/// </remarks>
+public sealed record VehicleCapabilities
+{
+    /// <summary>The map the vehicle is on; every node must be on it. Default <c>map</c>.</summary>
+    public string MapId { get; init; } = "map";
+
+    /// <summary>The vehicle's own position tolerance, used where a node's <c>allowedDeviationXY</c> is 0 or absent, m. Default 0.05.</summary>
+    public double DefaultDeviationXY { get; init; } = 0.05;
+
+    /// <summary>The vehicle's own orientation tolerance, used where a node's <c>allowedDeviationTheta</c> is 0 or absent, rad. Default 0.1.</summary>
+    public double DefaultDeviationTheta { get; init; } = 0.1;
+
+    /// <summary>Node action types the vehicle performs. Default: none (an order with a node action is refused).</summary>
+    public IReadOnlySet<string> NodeActionTypes { get; init; } = new HashSet<string>(StringComparer.Ordinal);
+
+    /// <summary>Edge action types the vehicle performs. Default: none (an order with an edge action is refused).</summary>
+    public IReadOnlySet<string> EdgeActionTypes { get; init; } = new HashSet<string>(StringComparer.Ordinal);
+
+    /// <summary>Whether the pose is within a node's deviation (§6.10.2): distance within <c>allowedDeviationXY</c>, and, when the node has a <c>theta</c>, the heading within <c>allowedDeviationTheta</c> of it; the vehicle's own tolerances where those are 0 or absent.</summary>
+    /// <param name="node">The node's position.</param>
+    /// <param name="pose">The vehicle's pose, m and rad.</param>
+    /// <returns>True when the node counts as reached.</returns>
+    public bool IsWithin(NodePosition node, VehiclePose pose)
+    {
+        ArgumentNullException.ThrowIfNull(node);
+        if (node.MapId != pose.MapId)
+        {
+            return false;
+        }
+
+        double xy = node.AllowedDeviationXY is > 0 and double d ? d : DefaultDeviationXY;
+        double dx = pose.X - node.X;
+        double dy = pose.Y - node.Y;
+        if ((dx * dx) + (dy * dy) > xy * xy)
+        {
+            return false;
+        }
+
+        return node.Theta is not double theta || Math.Abs(Units.AngleDifference(pose.Theta, theta)) <= ThetaTolerance(node);
+    }
+
+    /// <summary>The orientation tolerance at a node, rad.</summary>
+    internal double ThetaTolerance(NodePosition node) => node.AllowedDeviationTheta is > 0 and double t ? t : DefaultDeviationTheta;
+
+    /// <summary>
+    /// The checks of §6.6.4.2 on the nodes and edges this vehicle would take over: positions on its
+    /// map, no trajectories, no zero-length edges, an edge orientation it can drive, node
+    /// orientations it arrives with, a positive maxSpeed, and only action types it performs.
+    /// </summary>
+    /// <param name="order">A structurally valid order (<see cref="OrderValidator"/>).</param>
+    /// <param name="skipFirstNode">True for an update: its first node is the stitching node, whose content the vehicle keeps from before.</param>
+    /// <returns>Every <c>orderError</c>; empty when the vehicle can perform the order.</returns>
+    public IReadOnlyList<Vda5050Error> Check(Order order, bool skipFirstNode)
+    {
+        ArgumentNullException.ThrowIfNull(order);
+        var errors = new List<Vda5050Error>();
+        void Fail(string text, params Reference[] refs) => errors.Add(ErrorFactory.ForOrder(ErrorTypes.OrderError, order, text, refs));
+
+        for (int i = skipFirstNode ? 1 : 0; i < order.Nodes.Count; i++)
+        {
+            Node n = order.Nodes[i];
+            var where = new Reference("nodeId", n.NodeId);
+            if (n.NodePosition is null)
+            {
+                Fail($"Node {n.NodeId} has no nodePosition; this vehicle drives to node positions.", where, new Reference("field", "nodePosition"));
+            }
+            else if (n.NodePosition.MapId != MapId)
+            {
+                Fail($"Node {n.NodeId} is on map {n.NodePosition.MapId}; this vehicle has only map {MapId}.", where, new Reference("mapId", n.NodePosition.MapId));
+            }
+
+            foreach (VdaAction a in n.Actions.Where(a => !NodeActionTypes.Contains(a.ActionType)))
+            {
+                Fail($"Node {n.NodeId} has action {a.ActionId} of type {a.ActionType}, which this vehicle does not perform on nodes.", where, new Reference("actionId", a.ActionId), new Reference("actionType", a.ActionType));
+            }
+        }
+
+        for (int i = 0; i < order.Edges.Count; i++)
+        {
+            Edge e = order.Edges[i];
+            var where = new Reference("edgeId", e.EdgeId);
+            foreach (VdaAction a in e.Actions.Where(a => !EdgeActionTypes.Contains(a.ActionType)))
+            {
+                Fail($"Edge {e.EdgeId} has action {a.ActionId} of type {a.ActionType}, which this vehicle does not perform on edges.", where, new Reference("actionId", a.ActionId), new Reference("actionType", a.ActionType));
+            }
+
+            if (e.Trajectory is not null)
+            {
+                Fail($"Edge {e.EdgeId} has a trajectory; this vehicle drives the straight line between the nodes and cannot follow NURBS trajectories yet.", where, new Reference("field", "trajectory"));
+            }
+
+            if (e.MaxSpeed is <= 0)
+            {
+                Fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} has maxSpeed {e.MaxSpeed} m/s; the vehicle cannot drive it."), where, new Reference("field", "maxSpeed"));
+            }
+
+            NodePosition? from = order.Nodes[i].NodePosition;
+            NodePosition? to = order.Nodes[i + 1].NodePosition;
+            if (from is null || to is null)
+            {
+                continue; // reported above (or, for the stitching node, kept from before and checked then)
+            }
+
+            EdgeGeometry g = EdgeGeometry.Of(from, to);
+            if (g.Length < 1e-3)
+            {
+                Fail($"Edge {e.EdgeId} joins two nodes at the same position; this vehicle cannot turn on the spot.", where);
+                continue;
+            }
+
+            bool? reverse = DrivesReversed(e, g.Direction);
+            if (reverse is null)
+            {
+                Fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} asks for orientation {e.Orientation} rad ({e.OrientationType ?? "TANGENTIAL"}); this vehicle drives along the edge, forwards or backwards only."), where, new Reference("field", "orientation"));
+                continue;
+            }
+
+            if (to.Theta is double theta)
+            {
+                double arriving = g.Direction + (reverse.Value ? Math.PI : 0);
+                if (Math.Abs(Units.AngleDifference(arriving, theta)) > ThetaTolerance(to))
+                {
+                    Fail(string.Create(CultureInfo.InvariantCulture, $"Node {order.Nodes[i + 1].NodeId} wants theta {theta:0.###} rad, but arriving over edge {e.EdgeId} the vehicle heads {Units.NormalizeAngle(arriving):0.###} rad and it cannot turn on the spot."), new Reference("nodeId", order.Nodes[i + 1].NodeId), where);
+                }
+            }
+        }
+
+        return errors;
+    }
+
+    /// <summary>Whether an edge is driven backwards (tangential orientation π, or a global one opposite to the edge); null when the orientation cannot be driven.</summary>
+    internal static bool? DrivesReversed(Edge edge, double direction)
+    {
+        if (edge.Orientation is not double o)
+        {
+            return false;
+        }
+
+        const double Tolerance = 1e-3;
+        double relative = edge.OrientationType == "GLOBAL" ? Units.AngleDifference(o, direction) : Units.NormalizeAngle(o);
+        return Math.Abs(relative) <= Tolerance ? false
+            : Math.Abs(Math.Abs(relative) - Math.PI) <= Tolerance ? true
+            : null;
+    }
+}
+
+/// <summary>The vehicle's pose as the protocol sees it: metres and radians on a map.</summary>
+/// <param name="X">m.</param>
+/// <param name="Y">m.</param>
+/// <param name="Theta">rad.</param>
+/// <param name="MapId">The map.</param>
+public readonly record struct VehiclePose(double X, double Y, double Theta, string MapId);
+
+/// <summary>The straight line between two node positions, m and rad.</summary>
+/// <param name="Length">m.</param>
+/// <param name="Direction">rad, from the start node towards the end node.</param>
+internal readonly record struct EdgeGeometry(double Length, double Direction)
+{
+    public static EdgeGeometry Of(NodePosition from, NodePosition to)
+    {
+        double dx = to.X - from.X;
+        double dy = to.Y - from.Y;
+        return new EdgeGeometry(Math.Sqrt((dx * dx) + (dy * dy)), Math.Atan2(dy, dx));
+    }
+}

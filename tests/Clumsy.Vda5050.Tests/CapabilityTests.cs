@@ -1,0 +1,137 @@
+namespace Clumsy.Vda5050.Tests;
+
+/// <summary>§6.6.4.2: orders the vehicle cannot perform are refused with orderError naming the field; §6.10.2 node deviation.</summary>
+public sealed class CapabilityTests
+{
+    private static readonly VehicleCapabilities s_caps = new() { MapId = Orders.Map };
+
+    private static Vda5050Error Single(Order order, bool skipFirst = false)
+    {
+        order.HeaderId = 5;
+        Vda5050Error e = Assert.Single(s_caps.Check(order, skipFirst));
+        Assert.Equal(ErrorTypes.OrderError, e.ErrorType);
+        Assert.Equal(ErrorLevel.Warning, e.ErrorLevel);
+        OrderValidationTests.AssertNamesOrder(e, order);
+        return e;
+    }
+
+    [Fact]
+    public void AStraightOrderOnTheVehiclesMap_IsFine()
+    {
+        Assert.Empty(s_caps.Check(Orders.Line("o", 0, (0, 0), (3, 0), (3, 4)), false));
+    }
+
+    [Fact]
+    public void NodeWithoutPosition_IsAnOrderError()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0));
+        o.Nodes[1].NodePosition = null;
+        Vda5050Error e = Single(o);
+        Assert.Equal(("n1", "nodePosition"), (e.Ref("nodeId"), e.Ref("field")));
+    }
+
+    [Fact]
+    public void NodeOnAnotherMap_IsAnOrderError()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0));
+        o.Nodes[1].NodePosition!.MapId = "floor2";
+        Vda5050Error e = Single(o);
+        Assert.Equal(("n1", "floor2"), (e.Ref("nodeId"), e.Ref("mapId")));
+    }
+
+    [Fact]
+    public void Trajectory_IsAnOrderErrorNamingTheField()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0));
+        o.Edges[0].Trajectory = new Trajectory { Degree = 1, KnotVector = [0, 0, 1, 1], ControlPoints = [new ControlPoint { X = 0, Y = 0 }, new ControlPoint { X = 3, Y = 0 }] };
+        Vda5050Error e = Single(o);
+        Assert.Equal(("e0", "trajectory"), (e.Ref("edgeId"), e.Ref("field")));
+    }
+
+    [Fact]
+    public void UnknownNodeOrEdgeAction_IsAnOrderErrorNamingTheAction()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0));
+        o.Nodes[1].Actions.Add(new VdaAction { ActionId = "a1", ActionType = "beamMeUp" });
+        Vda5050Error e = Single(o);
+        Assert.Equal(("a1", "beamMeUp", "n1"), (e.Ref("actionId"), e.Ref("actionType"), e.Ref("nodeId")));
+
+        Order p = Orders.Line("p", 0, (0, 0), (3, 0));
+        p.Edges[0].Actions.Add(new VdaAction { ActionId = "a2", ActionType = "beep" });
+        Assert.Equal("e0", Single(p).Ref("edgeId"));
+
+        var withWait = s_caps with { NodeActionTypes = new HashSet<string> { "beamMeUp" } };
+        Assert.Empty(withWait.Check(o, false));
+    }
+
+    [Fact]
+    public void ThetaTheVehicleCannotArriveWith_IsAnOrderError_TheOneItArrivesWithIsFine()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0), (3, 4));
+        o.Nodes[2].NodePosition!.Theta = Math.PI / 2;  // arriving northwards: fine
+        o.Nodes[1].NodePosition!.Theta = 0.05;          // arriving eastwards, within the default 0.1 rad
+        Assert.Empty(s_caps.Check(o, false));
+
+        o.Nodes[1].NodePosition!.Theta = Math.PI / 2;   // a corner the vehicle cannot turn on the spot
+        Vda5050Error e = Single(o);
+        Assert.Equal(("n1", "e0"), (e.Ref("nodeId"), e.Ref("edgeId")));
+
+        o.Nodes[1].NodePosition!.AllowedDeviationTheta = Math.PI; // anything goes
+        Assert.Empty(s_caps.Check(o, false));
+    }
+
+    [Fact]
+    public void Orientation_ForwardAndBackwardAreDriven_SidewaysIsRefused()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0));
+        o.Edges[0].Orientation = Math.PI;              // tangential: backwards
+        o.Nodes[1].NodePosition!.Theta = Math.PI;      // so it arrives heading west
+        Assert.Empty(s_caps.Check(o, false));
+
+        o.Edges[0].Orientation = 0;
+        o.Edges[0].OrientationType = "GLOBAL";          // east, along the edge: forwards
+        o.Nodes[1].NodePosition!.Theta = 0;
+        Assert.Empty(s_caps.Check(o, false));
+
+        o.Edges[0].Orientation = Math.PI / 2;           // sideways
+        Assert.Equal(("e0", "orientation"), (Single(o).Ref("edgeId"), Single(o).Ref("field")));
+    }
+
+    [Fact]
+    public void ZeroLengthEdge_AndNonPositiveMaxSpeed_AreOrderErrors()
+    {
+        Order o = Orders.Line("o", 0, (1, 1), (1, 1));
+        Assert.Equal("e0", Single(o).Ref("edgeId"));
+
+        Order p = Orders.Line("p", 0, (0, 0), (1, 0));
+        p.Edges[0].MaxSpeed = 0;
+        Assert.Equal("maxSpeed", Single(p).Ref("field"));
+    }
+
+    [Fact]
+    public void AnUpdatesStitchingNode_IsNotChecked()
+    {
+        Order o = Orders.Line("o", 1, (0, 0), (3, 0));
+        o.Nodes[0].NodePosition!.MapId = "elsewhere";
+        Assert.Empty(s_caps.Check(o, skipFirstNode: true));
+        Assert.NotEmpty(s_caps.Check(o, skipFirstNode: false));
+    }
+
+    [Fact]
+    public void IsWithin_UsesTheNodesDeviation_OrTheVehiclesOwn()
+    {
+        var node = new NodePosition { X = 1, Y = 1, MapId = Orders.Map, AllowedDeviationXY = 0.5 };
+        Assert.True(s_caps.IsWithin(node, new VehiclePose(1.3, 1.3, 2, Orders.Map)));   // 0.42 m away, any heading
+        Assert.False(s_caps.IsWithin(node, new VehiclePose(1.4, 1.4, 0, Orders.Map)));  // 0.57 m away
+        Assert.False(s_caps.IsWithin(node, new VehiclePose(1, 1, 0, "other")));
+
+        node.AllowedDeviationXY = 0;                                                     // the vehicle's 0.05 m
+        Assert.True(s_caps.IsWithin(node, new VehiclePose(1.04, 1, 0, Orders.Map)));
+        Assert.False(s_caps.IsWithin(node, new VehiclePose(1.06, 1, 0, Orders.Map)));
+
+        node.Theta = Math.PI;
+        node.AllowedDeviationTheta = 0.2;
+        Assert.True(s_caps.IsWithin(node, new VehiclePose(1, 1, -Math.PI + 0.15, Orders.Map)));
+        Assert.False(s_caps.IsWithin(node, new VehiclePose(1, 1, Math.PI - 0.25, Orders.Map)));
+    }
+}
