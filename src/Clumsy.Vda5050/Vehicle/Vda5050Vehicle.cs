@@ -1,0 +1,661 @@
+using System.Globalization;
+using ClumsyCore;
+
+namespace Clumsy.Vda5050;
+
+/// <summary>
+/// A VDA 5050 vehicle on top of a <see cref="PilotBase"/>: it takes orders and instant actions,
+/// drives each released edge as a DriveTask with <see cref="SteeringLineFollowing"/> on the pilot,
+/// and keeps the state a master control reads (§6.10). No MQTT here: a transport feeds
+/// <see cref="ReceiveOrder(ReadOnlySpan{byte})"/> and <see cref="ReceiveInstantActions(ReadOnlySpan{byte})"/>
+/// and publishes what <see cref="StateChanged"/> hands it.
+/// </summary>
+/// <remarks>
+/// <para><b>Driving.</b> Each released edge from the last node reached to the next one becomes one
+/// DriveTask on the pilot: the straight line between the two node positions (metres converted to
+/// millimetres in <see cref="Units"/>), at <see cref="Vda5050VehicleOptions.Speed"/> or the edge's
+/// <c>maxSpeed</c>, backwards for an edge driven with orientation π. When the movement has ended the
+/// node counts as traversed if the pose is within its <c>allowedDeviationXY</c>/<c>Theta</c>
+/// (§6.10.2): it leaves <c>nodeStates</c> with the edge before it, and becomes
+/// <c>lastNodeId</c>/<c>lastNodeSequenceId</c>. The vehicle stops at the last released node (the
+/// decision point) and waits there for an update; the horizon is reported with <c>released: false</c>.</para>
+/// <para><b>Why not through <see cref="SimpleAgvInterface"/>.</b> The queue decides what runs when
+/// a row is queued; an order decides it at each node: updates extend the base while an edge is
+/// driven, a pause must resume the same edge, a cancel drops what is left without failing or
+/// skipping rows, and <c>nodeStates</c> must change in the same step as the decision to drive on.
+/// So the vehicle runs its own single worker thread and makes that decision under its own lock.
+/// Nothing of the safety chain is lost: the watchdog, <c>DriveStop</c> and the zeroing belong to
+/// the DriveTask and the pilot, which are used exactly as the queue uses them; and like the queue
+/// after a safety stop, the vehicle halts on its own.</para>
+/// <para><b>Safety stops.</b> A DriveTask of an order ended by the watchdog, by
+/// <see cref="PilotBase.DriveStop"/>, by a fault of the movement, or by any stop the vehicle did not
+/// ask for, is reported as a FATAL <c>safetyStop</c> error, and so is an edge that ended outside its
+/// end node's deviation (<c>nodeNotReached</c>). The vehicle then does not move on by itself: the
+/// order is kept, and it drives again only after <see cref="ResetSafetyStop"/> (a person at the
+/// vehicle).</para>
+/// <para><b>Instant actions.</b> <c>startPause</c> (RUNNING until the vehicle stands, then FINISHED
+/// and <c>paused</c>), <c>stopPause</c> (the edge is driven on), <c>cancelOrder</c> (the vehicle stops
+/// where it is; RUNNING until it stands, then FINISHED; without an order FAILED with a
+/// <c>noOrderToCancel</c> warning, §6.6.3.2), <c>stateRequest</c>. Others are FAILED with an
+/// <c>instantActionError</c> warning.</para>
+/// <para><b>Threads.</b> Every public member may be called from any thread. Messages are handled
+/// on the caller's thread; the edges are driven by the vehicle's worker thread and the pose is
+/// sampled by its monitor thread, both started on the pilot's clock (so they take part in a
+/// <see cref="VirtualClock"/>). <see cref="StateChanged"/> is raised on whichever of these threads
+/// made the change, one handler call at a time and in the order of the changes; a handler must be
+/// short and must not wait on the clock. No lock of the vehicle is held while a DriveTask is
+/// waited for.</para>
+/// </remarks>
+public sealed class Vda5050Vehicle : IDisposable
+{
+    private const int MaxWarnings = 32;
+
+    private readonly Lock _lock = new();
+    private readonly Lock _raiseLock = new();
+    private readonly PilotBase _pilot;
+    private readonly OrderBook _book;
+    private readonly ClockSignal _wake;
+    private readonly ClockSignal _stopMonitor;
+    private readonly ClockSignal _workerExited;
+    private readonly ClockSignal _monitorExited;
+    private readonly List<ActionState> _actionStates = [];
+    private readonly List<Vda5050Error> _warnings = [];
+    private readonly List<Vda5050Error> _fatal = [];
+
+    /// <summary>Instant actions that finish once the vehicle stands (startPause, cancelOrder). Under <see cref="_lock"/>.</summary>
+    private readonly List<ActionState> _untilStandstill = [];
+
+    private DriveTask? _task;
+    private bool _stopRequestedByUs;
+    private bool _pauseRequested;
+    private bool _paused;
+    private bool _halted;
+    private bool _moving;
+    private bool _disposed;
+    private long _generation;
+    private Velocity _velocity = new() { Vx = 0, Vy = 0, Omega = 0 };
+    private long _handlerFailures;
+    private Exception? _lastHandlerFailure;
+
+    /// <summary>Creates the vehicle and starts its worker and monitor threads on the pilot's clock.</summary>
+    /// <param name="pilot">The vehicle it drives (simulated or real).</param>
+    /// <param name="options">Its parameters.</param>
+    /// <exception cref="ArgumentNullException">An argument is null.</exception>
+    /// <exception cref="ArgumentException">An option is out of range.</exception>
+    public Vda5050Vehicle(PilotBase pilot, Vda5050VehicleOptions options)
+    {
+        ArgumentNullException.ThrowIfNull(pilot);
+        ArgumentNullException.ThrowIfNull(options);
+        options.ThrowIfInvalid();
+        _pilot = pilot;
+        Options = options;
+        _book = new OrderBook(options.Capabilities);
+        DriveClock clock = pilot.Clock;
+        _wake = clock.CreateSignal();
+        _stopMonitor = clock.CreateSignal();
+        _workerExited = clock.CreateSignal();
+        _monitorExited = clock.CreateSignal();
+        clock.StartThread($"{options.SerialNumber}.Vda5050", WorkerMain);
+        clock.StartThread($"{options.SerialNumber}.Vda5050.monitor", MonitorMain);
+    }
+
+    /// <summary>Raised after every event that changes the state (§6.10), with a snapshot of it (header not stamped).</summary>
+    public event EventHandler<StateChangedEventArgs>? StateChanged;
+
+    /// <summary>The vehicle's parameters.</summary>
+    public Vda5050VehicleOptions Options { get; }
+
+    /// <summary>How many times a <see cref="StateChanged"/> handler threw (the vehicle goes on).</summary>
+    public long HandlerFailures => Interlocked.Read(ref _handlerFailures);
+
+    /// <summary>The last exception a <see cref="StateChanged"/> handler threw, or null.</summary>
+    public Exception? LastHandlerFailure => Volatile.Read(ref _lastHandlerFailure);
+
+    /// <summary>The pilot it drives.</summary>
+    public PilotBase Pilot => _pilot;
+
+    /// <summary>A snapshot of the state now (header fields left empty for the publisher to stamp).</summary>
+    /// <returns>A new state message.</returns>
+    public State GetState()
+    {
+        lock (_lock)
+        {
+            return BuildState();
+        }
+    }
+
+    /// <summary>Handles a received <c>order</c> payload: schema check, then <see cref="ReceiveOrder(Order)"/>.</summary>
+    /// <param name="utf8Json">The payload.</param>
+    /// <returns>The decision; a malformed payload is <see cref="OrderOutcome.Rejected"/> with its validationError.</returns>
+    public OrderDecision ReceiveOrder(ReadOnlySpan<byte> utf8Json)
+    {
+        ParseResult<Order> parsed = Vda5050Json.ParseOrder(utf8Json);
+        if (parsed.Message is null)
+        {
+            lock (_lock)
+            {
+                AddWarning(parsed.Error!);
+            }
+
+            Raise();
+            return new OrderDecision(OrderOutcome.Rejected, [parsed.Error!]);
+        }
+
+        return ReceiveOrder(parsed.Message);
+    }
+
+    /// <summary>Handles a received order (§6.6): accepted, updated, ignored or rejected as <see cref="OrderBook"/> decides; errors go into the state.</summary>
+    /// <param name="order">The order; the vehicle keeps it, do not change it afterwards.</param>
+    /// <returns>The decision.</returns>
+    public OrderDecision ReceiveOrder(Order order)
+    {
+        ArgumentNullException.ThrowIfNull(order);
+        OrderDecision d;
+        lock (_lock)
+        {
+            ObjectDisposedException.ThrowIf(_disposed, this);
+            d = _book.Receive(order, CurrentPose(), _actionStates.Any(a => a.ActionStatus is not (ActionStatus.Finished or ActionStatus.Failed)));
+            switch (d.Outcome)
+            {
+                case OrderOutcome.Accepted:
+                    _generation++;
+                    _warnings.Clear();
+                    _actionStates.RemoveAll(a => a.ActionStatus is ActionStatus.Finished or ActionStatus.Failed);
+                    _wake.Set();
+                    break;
+                case OrderOutcome.Updated:
+                    _warnings.Clear();
+                    _wake.Set();
+                    break;
+                case OrderOutcome.Rejected:
+                    foreach (Vda5050Error e in d.Errors)
+                    {
+                        AddWarning(e);
+                    }
+
+                    break;
+            }
+        }
+
+        Raise();
+        return d;
+    }
+
+    /// <summary>Handles a received <c>instantActions</c> payload (under <c>actions</c> or the older <c>instantActions</c> key).</summary>
+    /// <param name="utf8Json">The payload.</param>
+    public void ReceiveInstantActions(ReadOnlySpan<byte> utf8Json)
+    {
+        ParseResult<InstantActions> parsed = Vda5050Json.ParseInstantActions(utf8Json);
+        if (parsed.Message is null)
+        {
+            lock (_lock)
+            {
+                AddWarning(parsed.Error!);
+            }
+
+            Raise();
+            return;
+        }
+
+        ReceiveInstantActions(parsed.Message);
+    }
+
+    /// <summary>Performs instant actions (§6.9), in the order given.</summary>
+    /// <param name="message">The message.</param>
+    public void ReceiveInstantActions(InstantActions message)
+    {
+        ArgumentNullException.ThrowIfNull(message);
+        DriveTask? toStop = null;
+        lock (_lock)
+        {
+            ObjectDisposedException.ThrowIf(_disposed, this);
+            foreach (VdaAction a in message.Actions)
+            {
+                var state = new ActionState { ActionId = a.ActionId, ActionType = a.ActionType, ActionDescription = a.ActionDescription, ActionStatus = ActionStatus.Running };
+                _actionStates.RemoveAll(s => s.ActionId == a.ActionId);
+                _actionStates.Add(state);
+                switch (a.ActionType)
+                {
+                    case "startPause":
+                        _pauseRequested = true;
+                        toStop ??= StopTaskLocked();
+                        FinishWhenStanding(state);
+                        break;
+                    case "stopPause":
+                        _pauseRequested = false;
+                        _paused = false;
+                        foreach (ActionState pending in _untilStandstill.Where(s => s.ActionType == "startPause").ToList())
+                        {
+                            pending.ActionStatus = ActionStatus.Failed;
+                            pending.ResultDescription = "stopPause arrived before the vehicle stood still";
+                            _untilStandstill.Remove(pending);
+                        }
+
+                        state.ActionStatus = ActionStatus.Finished;
+                        _wake.Set();
+                        break;
+                    case "cancelOrder":
+                        if (!_book.IsActive(false) || _book.Cancelled)
+                        {
+                            state.ActionStatus = ActionStatus.Failed;
+                            state.ResultDescription = "there is no order to cancel";
+                            AddWarning(new Vda5050Error
+                            {
+                                ErrorType = ErrorTypes.NoOrderToCancel,
+                                ErrorLevel = ErrorLevel.Warning,
+                                ErrorDescription = "cancelOrder received, but the vehicle has no order (or it was cancelled already).",
+                                ErrorReferences = [.. HeaderRefs(message), new Reference("actionId", a.ActionId)],
+                            });
+                            break;
+                        }
+
+                        _book.Cancel();
+                        _generation++;
+                        toStop ??= StopTaskLocked();
+                        FinishWhenStanding(state);
+                        break;
+                    case "stateRequest":
+                        state.ActionStatus = ActionStatus.Finished; // the state raised below is the one asked for
+                        break;
+                    default:
+                        state.ActionStatus = ActionStatus.Failed;
+                        state.ResultDescription = $"this vehicle does not perform the instant action {a.ActionType}";
+                        AddWarning(new Vda5050Error
+                        {
+                            ErrorType = ErrorTypes.InstantActionError,
+                            ErrorLevel = ErrorLevel.Warning,
+                            ErrorDescription = $"Instant action {a.ActionId} of type {a.ActionType} is not supported by this vehicle.",
+                            ErrorReferences = [.. HeaderRefs(message), new Reference("actionId", a.ActionId), new Reference("actionType", a.ActionType)],
+                        });
+                        break;
+                }
+            }
+        }
+
+        toStop?.Stop();
+        Raise();
+    }
+
+    /// <summary>
+    /// A person at the vehicle acknowledges a safety stop: the FATAL errors are cleared and the
+    /// vehicle drives on with the order it holds (the interrupted edge from where it stands).
+    /// </summary>
+    public void ResetSafetyStop()
+    {
+        lock (_lock)
+        {
+            _fatal.Clear();
+            _halted = false;
+            _wake.Set();
+        }
+
+        Raise();
+    }
+
+    /// <summary>Stops the vehicle (the running DriveTask, through the engine's stop path) and ends its threads.</summary>
+    public void Dispose()
+    {
+        DriveTask? toStop;
+        lock (_lock)
+        {
+            if (_disposed)
+            {
+                return;
+            }
+
+            _disposed = true;
+            toStop = StopTaskLocked();
+            _wake.Set();
+            _stopMonitor.Set();
+        }
+
+        toStop?.Stop();
+        _pilot.Clock.Wait(_workerExited);
+        _pilot.Clock.Wait(_monitorExited);
+    }
+
+    private void WorkerMain()
+    {
+        try
+        {
+            while (true)
+            {
+                EdgePlan? plan;
+                lock (_lock)
+                {
+                    if (_disposed)
+                    {
+                        return;
+                    }
+
+                    _wake.Reset();
+                    plan = NextPlanLocked();
+                }
+
+                if (plan is null)
+                {
+                    _pilot.Clock.Wait(_wake);
+                    continue;
+                }
+
+                Drive(plan);
+            }
+        }
+        finally
+        {
+            _workerExited.Set();
+        }
+    }
+
+    /// <summary>The next edge to drive, or null: nothing released, paused, halted, or disposed. Under the lock.</summary>
+    private EdgePlan? NextPlanLocked()
+    {
+        if (_pauseRequested || _halted || _disposed || _book.NextReleasedEdge is not { } next)
+        {
+            return null;
+        }
+
+        NodePosition from = next.From.NodePosition!;
+        NodePosition to = next.To.NodePosition!;
+        bool reverse = VehicleCapabilities.DrivesReversed(next.Edge, EdgeGeometry.Of(from, to).Direction) ?? false;
+        double speed = Math.Min(Options.Speed, next.Edge.MaxSpeed is double max ? Units.ToMillimetres(max) : double.PositiveInfinity);
+        return new EdgePlan(next.Edge, next.To, Units.ToMillimetres(from.X), Units.ToMillimetres(from.Y), Units.ToMillimetres(to.X), Units.ToMillimetres(to.Y), reverse ? -speed : speed, _generation);
+    }
+
+    private void Drive(EdgePlan plan)
+    {
+        DriveTask task;
+        try
+        {
+            IEnumerable<bool> movement = new SteeringLineFollowing
+            {
+                Pilot = _pilot,
+                srcX = plan.SrcX,
+                srcY = plan.SrcY,
+                dstX = plan.DstX,
+                dstY = plan.DstY,
+                basespeed = plan.Speed,
+            }.Follow();
+            task = DriveTask.WaitDriveTaskBegin(movement, new DriveTaskOptions { Name = $"{Options.SerialNumber} {plan.Edge.EdgeId}", Scheduler = Options.Scheduler });
+        }
+        catch (Exception e)
+        {
+            lock (_lock)
+            {
+                Fatal(ErrorTypes.SafetyStop, plan, $"Edge {plan.Edge.EdgeId} could not be started: {e.Message}");
+            }
+
+            Raise();
+            return;
+        }
+
+        bool stopNow;
+        lock (_lock)
+        {
+            _task = task;
+            _stopRequestedByUs = false;
+            stopNow = _pauseRequested || _disposed || plan.Generation != _generation;
+            _stopRequestedByUs = stopNow;
+        }
+
+        if (stopNow)
+        {
+            task.Stop();
+        }
+
+        Raise();
+        StopReason reason = StopReason.Completed;
+        string detail = "";
+        try
+        {
+            task.Wait();
+        }
+        catch (DriveStoppedException e)
+        {
+            reason = e.Reason;
+            detail = e.Message;
+        }
+        catch (Exception e)
+        {
+            reason = StopReason.Faulted;
+            detail = $"{e.GetType().Name}: {e.Message}";
+        }
+
+        lock (_lock)
+        {
+            bool ours = _stopRequestedByUs;
+            _task = null;
+            _stopRequestedByUs = false;
+            if (plan.Generation != _generation)
+            {
+                // The order was cancelled or replaced while this edge was driven: its outcome no longer counts.
+            }
+            else if (reason == StopReason.Completed)
+            {
+                VehiclePose pose = CurrentPose();
+                if (Options.Capabilities.IsWithin(plan.To.NodePosition!, pose))
+                {
+                    _book.TraverseNext();
+                }
+                else
+                {
+                    Fatal(ErrorTypes.NodeNotReached, plan, string.Create(CultureInfo.InvariantCulture, $"Edge {plan.Edge.EdgeId} ended with the vehicle at ({pose.X:0.###}, {pose.Y:0.###}) m, {pose.Theta:0.###} rad, outside the deviation of node {plan.To.NodeId}."));
+                }
+            }
+            else if (!(reason == StopReason.StopRequested && ours))
+            {
+                Fatal(ErrorTypes.SafetyStop, plan, $"The DriveTask of edge {plan.Edge.EdgeId} was stopped ({reason}): {detail}");
+            }
+        }
+
+        Raise();
+    }
+
+    private void MonitorMain()
+    {
+        try
+        {
+            DriveClock clock = _pilot.Clock;
+            long interval = DriveClock.ToNanoseconds(Options.MonitorInterval);
+            Pose last = _pilot.ReadPose();
+            long next = clock.Timestamp;
+            while (!clock.WaitUntil(next += interval, _stopMonitor))
+            {
+                Pose p = _pilot.ReadPose();
+                double dt = (p.Timestamp - last.Timestamp) / 1e9;
+                if (!(dt > 0) || !p.IsFinite || !last.IsFinite)
+                {
+                    last = p;
+                    continue;
+                }
+
+                double dx = p.X - last.X;
+                double dy = p.Y - last.Y;
+                double c = Math.Cos(p.Heading);
+                double s = Math.Sin(p.Heading);
+                double vx = ((dx * c) + (dy * s)) / dt;
+                double vy = ((-dx * s) + (dy * c)) / dt;
+                double omega = Units.AngleDifference(p.Heading, last.Heading) / dt;
+                last = p;
+                bool changed;
+                lock (_lock)
+                {
+                    _velocity = new Velocity { Vx = Units.ToMetres(vx), Vy = Units.ToMetres(vy), Omega = omega };
+                    bool moving = Math.Sqrt((vx * vx) + (vy * vy)) > Options.StandstillSpeed || Math.Abs(omega) > Options.StandstillTurnRate;
+                    bool wasDriving = DrivingLocked;
+                    _moving = moving;
+                    changed = wasDriving != DrivingLocked;
+                    changed |= CompleteStandstillActionsLocked();
+                }
+
+                if (changed)
+                {
+                    Raise();
+                }
+            }
+        }
+        finally
+        {
+            _monitorExited.Set();
+        }
+    }
+
+    /// <summary>Whether the vehicle drives: a DriveTask runs, or the pose still moves (braking).</summary>
+    private bool DrivingLocked => _task is not null || _moving;
+
+    /// <summary>Finishes startPause/cancelOrder actions once the vehicle stands. Under the lock.</summary>
+    private bool CompleteStandstillActionsLocked()
+    {
+        if (DrivingLocked || _untilStandstill.Count == 0)
+        {
+            return false;
+        }
+
+        foreach (ActionState a in _untilStandstill)
+        {
+            a.ActionStatus = ActionStatus.Finished;
+            if (a.ActionType == "startPause")
+            {
+                _paused = true;
+            }
+        }
+
+        _untilStandstill.Clear();
+        return true;
+    }
+
+    private void FinishWhenStanding(ActionState state)
+    {
+        _untilStandstill.Add(state);
+        CompleteStandstillActionsLocked();
+    }
+
+    /// <summary>Asks the running DriveTask to stop (the caller stops it after leaving the lock). Under the lock.</summary>
+    private DriveTask? StopTaskLocked()
+    {
+        if (_task is null)
+        {
+            return null;
+        }
+
+        _stopRequestedByUs = true;
+        return _task;
+    }
+
+    /// <summary>Records a FATAL error and halts the vehicle. Under the lock.</summary>
+    private void Fatal(string type, EdgePlan plan, string description)
+    {
+        _halted = true;
+        _fatal.Add(new Vda5050Error
+        {
+            ErrorType = type,
+            ErrorLevel = ErrorLevel.Fatal,
+            ErrorDescription = description,
+            ErrorHint = "The vehicle stays where it is; check it, then acknowledge at the vehicle (ResetSafetyStop) or cancel the order.",
+            ErrorReferences =
+            [
+                new("orderId", _book.OrderId),
+                new("orderUpdateId", _book.OrderUpdateId.ToString(CultureInfo.InvariantCulture)),
+                new("edgeId", plan.Edge.EdgeId),
+                new("nodeId", plan.To.NodeId),
+            ],
+        });
+    }
+
+    private void AddWarning(Vda5050Error e)
+    {
+        _warnings.Add(e);
+        if (_warnings.Count > MaxWarnings)
+        {
+            _warnings.RemoveAt(0);
+        }
+    }
+
+    private static List<Reference> HeaderRefs(InstantActions m) =>
+        [new("headerId", m.HeaderId.ToString(CultureInfo.InvariantCulture)), new("topic", Vda5050Json.InstantActionsTopic)];
+
+    /// <summary>The pose in protocol units on the vehicle's map. Reads the pilot.</summary>
+    private VehiclePose CurrentPose()
+    {
+        Pose p = _pilot.ReadPose();
+        return new VehiclePose(Units.ToMetres(p.X), Units.ToMetres(p.Y), Units.NormalizeAngle(p.Heading), Options.Capabilities.MapId);
+    }
+
+    private State BuildState()
+    {
+        Pose p = _pilot.ReadPose();
+        return new State
+        {
+            OrderId = _book.OrderId,
+            OrderUpdateId = _book.OrderUpdateId,
+            LastNodeId = _book.LastNodeId,
+            LastNodeSequenceId = _book.LastNodeSequenceId,
+            NodeStates = _book.Nodes.Select(n => new NodeState
+            {
+                NodeId = n.NodeId,
+                SequenceId = n.SequenceId,
+                NodeDescription = n.NodeDescription,
+                Released = n.Released,
+                NodePosition = n.NodePosition is { } np ? new NodeStatePosition { X = np.X, Y = np.Y, Theta = np.Theta, MapId = np.MapId } : null,
+            }).ToList(),
+            EdgeStates = _book.Edges.Select(e => new EdgeState { EdgeId = e.EdgeId, SequenceId = e.SequenceId, EdgeDescription = e.EdgeDescription, Released = e.Released }).ToList(),
+            Driving = DrivingLocked,
+            Paused = _paused,
+            AgvPosition = p.IsFinite
+                ? new AgvPosition { X = Units.ToMetres(p.X), Y = Units.ToMetres(p.Y), Theta = Units.NormalizeAngle(p.Heading), MapId = Options.Capabilities.MapId, PositionInitialized = true }
+                : new AgvPosition { MapId = Options.Capabilities.MapId, PositionInitialized = false },
+            Velocity = new Velocity { Vx = _velocity.Vx, Vy = _velocity.Vy, Omega = _velocity.Omega },
+            ActionStates = _actionStates.Select(a => new ActionState { ActionId = a.ActionId, ActionType = a.ActionType, ActionDescription = a.ActionDescription, ActionStatus = a.ActionStatus, ResultDescription = a.ResultDescription }).ToList(),
+            BatteryState = Options.Battery(),
+            OperatingMode = Options.OperatingMode,
+            Errors = [.. _fatal.Select(Copy), .. _warnings.Select(Copy)],
+            SafetyState = new SafetyState { EStop = EStop.None, FieldViolation = false },
+        };
+    }
+
+    private static Vda5050Error Copy(Vda5050Error e) => new()
+    {
+        ErrorType = e.ErrorType,
+        ErrorLevel = e.ErrorLevel,
+        ErrorDescription = e.ErrorDescription,
+        ErrorHint = e.ErrorHint,
+        ErrorReferences = e.ErrorReferences.Select(r => new Reference(r.ReferenceKey, r.ReferenceValue)).ToList(),
+    };
+
+    /// <summary>Raises <see cref="StateChanged"/> with a fresh snapshot; handlers one at a time, in order.</summary>
+    private void Raise()
+    {
+        lock (_raiseLock)
+        {
+            State snapshot;
+            lock (_lock)
+            {
+                snapshot = BuildState();
+            }
+
+            try
+            {
+                StateChanged?.Invoke(this, new StateChangedEventArgs(snapshot));
+            }
+#pragma warning disable CA1031 // a handler's failure must not end the vehicle's worker or monitor thread
+            catch (Exception e)
+#pragma warning restore CA1031
+            {
+                Interlocked.Increment(ref _handlerFailures);
+                Volatile.Write(ref _lastHandlerFailure, e);
+            }
+        }
+    }
+
+    /// <summary>One edge to drive, in Clumsy units.</summary>
+    private sealed record EdgePlan(Edge Edge, Node To, double SrcX, double SrcY, double DstX, double DstY, double Speed, long Generation);
+}
+
+/// <summary>The state after a change.</summary>
+/// <param name="state">The snapshot.</param>
+/// <remarks><b>Threads.</b> The snapshot is the handler's own copy.</remarks>
+public sealed class StateChangedEventArgs(State state) : EventArgs
+{
+    /// <summary>The state after the change (header not stamped).</summary>
+    public State State { get; } = state;
+}

@@ -1,0 +1,71 @@
+using ClumsyCore;
+
+namespace Clumsy.Vda5050;
+
+/// <summary>The parameters of a <see cref="Vda5050Vehicle"/>. Protocol-facing values (capabilities) are in metres and radians; driving values are in Clumsy's millimetres.</summary>
+/// <remarks><b>Threads.</b> Immutable once made; any thread.</remarks>
+public sealed record Vda5050VehicleOptions
+{
+    /// <summary>Manufacturer of the AGV, as in headers and topics. Default <c>Clumsy</c>.</summary>
+    public string Manufacturer { get; init; } = "Clumsy";
+
+    /// <summary>Serial number of the AGV (A–Z a–z 0–9 _ . : -). Required.</summary>
+    public required string SerialNumber { get; init; }
+
+    /// <summary>What the vehicle can do with an order; its map and tolerances.</summary>
+    public VehicleCapabilities Capabilities { get; init; } = new();
+
+    /// <summary>Cruising speed on an edge, mm/s, unless the edge's <c>maxSpeed</c> is lower. Default 600; up to <see cref="SteeringLineFollowing.MaxBaseSpeed"/>.</summary>
+    public double Speed { get; init; } = 600;
+
+    /// <summary>How often the pose is sampled for <c>velocity</c> and <c>driving</c>. Default 50 ms; 5 ms – 1 s.</summary>
+    public TimeSpan MonitorInterval { get; init; } = TimeSpan.FromMilliseconds(50);
+
+    /// <summary>Below this speed (mm/s) and <see cref="StandstillTurnRate"/> the vehicle counts as standing. Default 5.</summary>
+    public double StandstillSpeed { get; init; } = 5;
+
+    /// <summary>Below this turn rate (rad/s) and <see cref="StandstillSpeed"/> the vehicle counts as standing. Default 0.01.</summary>
+    public double StandstillTurnRate { get; init; } = 0.01;
+
+    /// <summary>Where the DriveTasks of edges run; null for a thread per task (the engine's default).</summary>
+    public DriveTaskScheduler? Scheduler { get; init; }
+
+    /// <summary>The operating mode reported. Default AUTOMATIC.</summary>
+    public OperatingMode OperatingMode { get; init; } = OperatingMode.Automatic;
+
+    /// <summary>
+    /// Reads the battery for the state; called under the vehicle's lock, must be quick and thread-safe.
+    /// Default: a vehicle without battery telemetry (the simulator), reported as 100 %, not charging.
+    /// </summary>
+    public Func<BatteryState> Battery { get; init; } = static () => new BatteryState { BatteryCharge = 100, Charging = false };
+
+    /// <summary>Throws when an option is out of range.</summary>
+    /// <exception cref="ArgumentException">The message names the option.</exception>
+    public void ThrowIfInvalid()
+    {
+        ArgumentException.ThrowIfNullOrWhiteSpace(Manufacturer, nameof(Manufacturer));
+        ArgumentException.ThrowIfNullOrWhiteSpace(SerialNumber, nameof(SerialNumber));
+        if (SerialNumber.Any(c => !(char.IsAsciiLetterOrDigit(c) || c is '_' or '.' or ':' or '-')))
+        {
+            throw new ArgumentException($"SerialNumber '{SerialNumber}' may hold only A-Z a-z 0-9 _ . : - (§6.3).", nameof(SerialNumber));
+        }
+
+        if (!(Speed > 0 && Speed <= SteeringLineFollowing.MaxBaseSpeed))
+        {
+            throw new ArgumentException($"Speed must be above 0 and at most {SteeringLineFollowing.MaxBaseSpeed} mm/s; it is {Speed}.", nameof(Speed));
+        }
+
+        if (MonitorInterval < TimeSpan.FromMilliseconds(5) || MonitorInterval > TimeSpan.FromSeconds(1))
+        {
+            throw new ArgumentException($"MonitorInterval must be between 5 ms and 1 s; it is {MonitorInterval}.", nameof(MonitorInterval));
+        }
+
+        if (!(StandstillSpeed > 0) || !(StandstillTurnRate > 0))
+        {
+            throw new ArgumentException("StandstillSpeed and StandstillTurnRate must be positive.", nameof(StandstillSpeed));
+        }
+
+        ArgumentNullException.ThrowIfNull(Capabilities, nameof(Capabilities));
+        ArgumentNullException.ThrowIfNull(Battery, nameof(Battery));
+    }
+}

@@ -1,0 +1,276 @@
+using System.Text;
+using Clumsy.Sim;
+using ClumsyCore;
+
+namespace Clumsy.Vda5050.Tests;
+
+/// <summary>Vda5050Vehicle on the simulated vehicle in virtual time: orders become DriveTasks, node by node.</summary>
+public sealed class VehicleTests
+{
+    private static double Distance((double X, double Y) a, (double X, double Y) b) => Math.Sqrt(((a.X - b.X) * (a.X - b.X)) + ((a.Y - b.Y) * (a.Y - b.Y)));
+
+    [Fact]
+    public void AStraightOrder_IsDrivenNodeByNode_AndTheStatesShrink()
+    {
+        using var h = new VehicleHarness();
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (3, 0), (6, 0))).Outcome);
+        State accepted = h.Now;
+        Assert.Equal(("o1", "n0", 0L), (accepted.OrderId, accepted.LastNodeId, accepted.LastNodeSequenceId));
+        Assert.Equal(["n1", "n2"], accepted.NodeStates.Select(n => n.NodeId));
+        Assert.Equal(["e0", "e1"], accepted.EdgeStates.Select(e => e.EdgeId));
+
+        h.RunUntil(s => s.NodeStates.Count == 0 && !s.Driving, 60);
+        State end = h.Now;
+        Assert.Equal(("n2", 4L), (end.LastNodeId, end.LastNodeSequenceId));
+        Assert.Empty(end.EdgeStates);
+        Assert.True(Distance(VehicleHarness.Position(end), (6, 0)) < 0.02, $"ended at {VehicleHarness.Position(end)}");
+        Assert.InRange(h.Sim.TruePose.X, 5980, 6020);   // the pilot's own millimetres
+
+        // On the way: driving while an edge runs, n1 passed with e0 gone, in that order.
+        List<State> states = [.. h.States];
+        Assert.Contains(states, s => s.Driving && s.LastNodeId == "n0");
+        State atN1 = states.First(s => s.LastNodeId == "n1");
+        Assert.Equal(["n2"], atN1.NodeStates.Select(n => n.NodeId));
+        Assert.Equal(["e1"], atN1.EdgeStates.Select(e => e.EdgeId));
+        Assert.Equal(2, atN1.LastNodeSequenceId);
+        Assert.True(Distance(VehicleHarness.Position(atN1), (3, 0)) <= 0.1);
+        Assert.True(states.FindIndex(s => s.LastNodeId == "n1") < states.FindIndex(s => s.LastNodeId == "n2"));
+        Assert.Contains(h.Polled, s => s.Velocity!.Vx > 0.55 && s.Driving);   // 600 mm/s cruise, reported in m/s
+    }
+
+    [Fact]
+    public void TheVehicleStopsAtTheLastReleasedNode_ReportsTheHorizon_AndGoesOnWithAnUpdate()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, 2, 0, (0, 0), (2, 0), (4, 0), (6, 0)));
+        h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 60);
+        (double X, double Y) stop = VehicleHarness.Position(h.Now);
+        h.Run(5);
+        State waiting = h.Now;
+        Assert.False(waiting.Driving);
+        Assert.True(Distance(VehicleHarness.Position(waiting), stop) < 0.002, "it moved on past the decision point");
+        Assert.Equal(["n2", "n3"], waiting.NodeStates.Select(n => n.NodeId));
+        Assert.All(waiting.NodeStates, n => Assert.False(n.Released));
+        Assert.All(waiting.EdgeStates, e => Assert.False(e.Released));
+
+        Assert.Equal(OrderOutcome.Updated, h.Vehicle.ReceiveOrder(Orders.Line("o1", 1, 3, 1, (2, 0), (4, 0), (6, 0))).Outcome);
+        h.RunUntil(s => s.LastNodeId == "n3" && !s.Driving, 60);
+        Assert.Equal(1, h.Now.OrderUpdateId);
+        Assert.Empty(h.Now.NodeStates);
+        Assert.True(Distance(VehicleHarness.Position(h.Now), (6, 0)) < 0.02);
+    }
+
+    [Fact]
+    public void AnUpdateWhileDriving_ExtendsTheBase_WithoutInterruptingTheEdge()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, 2, 0, (0, 0), (3, 0), (6, 0)));
+        h.RunUntil(s => s.Driving && s.AgvPosition!.X > 1, 30);
+        Assert.Equal(OrderOutcome.Updated, h.Vehicle.ReceiveOrder(Orders.Line("o1", 1, 2, 1, (3, 0), (6, 0))).Outcome);
+        h.RunUntil(s => s.LastNodeId == "n2" && !s.Driving, 60);
+        Assert.Empty(h.States.SelectMany(s => s.Errors));
+    }
+
+    [Fact]
+    public void StartPause_MidEdge_StopsTheVehicle_StopPause_DrivesTheSameEdgeOn()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (5, 0)));
+        h.RunUntil(s => s.AgvPosition!.X > 2, 30);
+        Assert.True(h.Now.Driving);
+
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("p1", "startPause")));
+        Assert.Equal(ActionStatus.Running, VehicleHarness.Status(h.Now, "p1"));
+        Assert.False(h.Now.Paused);
+        TimeSpan toStand = h.RunUntil(s => !s.Driving, 10);
+        State paused = h.Now;
+        Assert.Equal(ActionStatus.Finished, VehicleHarness.Status(paused, "p1"));
+        Assert.True(paused.Paused);
+        // 600 mm/s braked at the simulator's 1000 mm/s² takes 0.6 s; the pose is sampled every 50 ms.
+        Assert.True(toStand <= TimeSpan.FromMilliseconds(600 + 200), $"stood after {toStand}");
+        double x = h.Sim.TruePose.X;
+        Assert.InRange(x, 2000, 4000);
+        h.Run(5);
+        Assert.InRange(h.Sim.TruePose.X, x - 1, x + 1);
+        Assert.Equal(["n1"], h.Now.NodeStates.Select(n => n.NodeId)); // the order is kept
+        Assert.Empty(h.Now.Errors);
+
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("p2", "stopPause")));
+        Assert.Equal(ActionStatus.Finished, VehicleHarness.Status(h.Now, "p2"));
+        Assert.False(h.Now.Paused);
+        h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 30);
+        Assert.InRange(h.Sim.TruePose.X, 4980, 5020);
+        Assert.Empty(h.Now.Errors);
+    }
+
+    [Fact]
+    public void StartPause_WhileStanding_FinishesAtOnce_AndNoEdgeStartsUntilStopPause()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("p1", "startPause")));
+        Assert.Equal(ActionStatus.Finished, VehicleHarness.Status(h.Now, "p1"));
+        Assert.True(h.Now.Paused);
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (2, 0)));
+        h.Run(3);
+        Assert.Equal(0, h.Sim.TruePose.X, 3);
+        Assert.Equal("n0", h.Now.LastNodeId);
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("p2", "stopPause")));
+        h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 30);
+    }
+
+    [Fact]
+    public void CancelOrder_MidEdge_StopsWhereItIs_KeepsTheIds_AndANewOrderFromThereIsDriven()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (3, 0), (6, 0)));
+        h.RunUntil(s => s.LastNodeId == "n1" && s.AgvPosition!.X > 4, 60);
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("c1", "cancelOrder")));
+        State cancelling = h.Now;
+        Assert.Equal(ActionStatus.Running, VehicleHarness.Status(cancelling, "c1"));
+        Assert.Empty(cancelling.NodeStates);
+        Assert.Empty(cancelling.EdgeStates);
+        h.RunUntil(s => VehicleHarness.Status(s, "c1") == ActionStatus.Finished, 10);
+        State cancelled = h.Now;
+        Assert.False(cancelled.Driving);
+        Assert.Equal(("o1", 0L, "n1", 2L), (cancelled.OrderId, cancelled.OrderUpdateId, cancelled.LastNodeId, cancelled.LastNodeSequenceId));
+        double x = h.Sim.TruePose.X;
+        Assert.InRange(x, 4000, 5990);
+        h.Run(3);
+        Assert.InRange(h.Sim.TruePose.X, x - 1, x + 1);
+        Assert.Empty(cancelled.Errors);
+
+        // §6.6.3.1: a temporary first node where the vehicle stands.
+        Order next = Orders.Line("o2", 0, (x / 1000, 0), (8, 0));
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(next).Outcome);
+        Assert.DoesNotContain(h.Now.ActionStates, a => a.ActionId == "c1"); // finished action states go with a new order
+        h.RunUntil(s => s.OrderId == "o2" && s.LastNodeId == "n1" && !s.Driving, 60);
+        Assert.InRange(h.Sim.TruePose.X, 7980, 8020);
+    }
+
+    [Fact]
+    public void CancelOrder_WithoutAnOrder_FailsWithANoOrderToCancelWarning()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("c1", "cancelOrder")));
+        State s = h.Now;
+        Assert.Equal(ActionStatus.Failed, VehicleHarness.Status(s, "c1"));
+        Vda5050Error e = Assert.Single(s.Errors);
+        Assert.Equal((ErrorTypes.NoOrderToCancel, ErrorLevel.Warning, "c1"), (e.ErrorType, e.ErrorLevel, e.Ref("actionId")));
+        Assert.Equal("instantActions", e.Ref("topic"));
+
+        // Also after the order was cancelled already (§6.6.3.2).
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (3, 0)));
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("c2", "cancelOrder")));
+        h.RunUntil(st => VehicleHarness.Status(st, "c2") == ActionStatus.Finished, 10);
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("c3", "cancelOrder")));
+        Assert.Equal(ActionStatus.Failed, VehicleHarness.Status(h.Now, "c3"));
+        Assert.Equal("c3", Assert.Single(h.Now.Errors, x => x.ErrorType == ErrorTypes.NoOrderToCancel).Ref("actionId"));
+    }
+
+    [Fact]
+    public void DriveStop_DuringAnOrder_IsAFatalError_AndTheVehicleDoesNotMoveOnByItself()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (4, 0)));
+        h.RunUntil(s => s.AgvPosition!.X > 1.5, 30);
+        h.Sim.DriveStop();
+        h.RunUntil(s => s.Errors.Count > 0 && !s.Driving, 10);
+        Vda5050Error e = Assert.Single(h.Now.Errors);
+        Assert.Equal((ErrorTypes.SafetyStop, ErrorLevel.Fatal), (e.ErrorType, e.ErrorLevel));
+        Assert.Equal(("o1", "e0", "n1"), (e.Ref("orderId"), e.Ref("edgeId"), e.Ref("nodeId")));
+        Assert.Contains("DriveStop", e.ErrorDescription, StringComparison.Ordinal);
+
+        double x = h.Sim.TruePose.X;
+        h.Run(10);
+        Assert.InRange(h.Sim.TruePose.X, x - 1, x + 1);
+        Assert.Equal(["n1"], h.Now.NodeStates.Select(n => n.NodeId)); // the order is kept
+        Assert.Equal("n0", h.Now.LastNodeId);
+
+        h.Vehicle.ResetSafetyStop();
+        Assert.Empty(h.Now.Errors);
+        h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 30);
+        Assert.InRange(h.Sim.TruePose.X, 3980, 4020);
+    }
+
+    [Fact]
+    public void AnEdgeDrivenBackwards_ArrivesRearFirst()
+    {
+        using var h = new VehicleHarness();
+        Order o = Orders.Line("o1", 0, (0, 0), (-3, 0));
+        o.Edges[0].Orientation = Math.PI;         // tangential: backwards
+        o.Nodes[1].NodePosition!.Theta = 0;       // so it still heads east at n1
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(o).Outcome);
+        h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 30);
+        Assert.InRange(h.Sim.TruePose.X, -3020, -2980);
+        Assert.True(Math.Abs(Units.NormalizeAngle(h.Sim.TruePose.Heading)) < 0.05);
+        Assert.Contains(h.Polled, s => s.Velocity!.Vx < -0.5); // backwards in the vehicle frame
+        Assert.DoesNotContain(h.Polled, s => s.Velocity!.Vx > 0.01);
+    }
+
+    [Fact]
+    public void EdgeMaxSpeed_LimitsTheSpeed()
+    {
+        using var h = new VehicleHarness();
+        Order o = Orders.Line("o1", 0, (0, 0), (3, 0));
+        o.Edges[0].MaxSpeed = 0.3;
+        h.Vehicle.ReceiveOrder(o);
+        TimeSpan took = h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 60);
+        Assert.All(h.Polled, s => Assert.True(s.Velocity!.Vx <= 0.31, $"vx {s.Velocity.Vx}"));
+        Assert.Contains(h.Polled, s => s.Velocity!.Vx > 0.28);
+        Assert.True(took > TimeSpan.FromSeconds(9), $"3 m at 0.3 m/s took {took}");
+    }
+
+    [Fact]
+    public void RefusedOrders_AreWarningsInTheState_UntilAnOrderIsAccepted()
+    {
+        using var h = new VehicleHarness();
+        Order far = Orders.Line("far", 0, (9, 9), (10, 9));
+        far.HeaderId = 17;
+        Assert.Equal(OrderOutcome.Rejected, h.Vehicle.ReceiveOrder(far).Outcome);
+        Assert.Equal(OrderOutcome.Rejected, h.Vehicle.ReceiveOrder("{\"headerId\": 18, \"orderId\": \"bad\"}"u8).Outcome);
+        State s = h.Now;
+        Assert.Equal(2, s.Errors.Count);
+        Assert.Equal((ErrorTypes.OrderError, "17", "far", "n0"), (s.Errors[0].ErrorType, s.Errors[0].Ref("headerId"), s.Errors[0].Ref("orderId"), s.Errors[0].Ref("nodeId")));
+        Assert.Equal((ErrorTypes.ValidationError, "18", "bad", "order"), (s.Errors[1].ErrorType, s.Errors[1].Ref("headerId"), s.Errors[1].Ref("orderId"), s.Errors[1].Ref("topic")));
+        Assert.Equal("", s.OrderId);
+        Assert.Equal(0, h.Sim.TruePose.X, 3);
+
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(Orders.Line("ok", 0, (0, 0), (1, 0))).Outcome);
+        Assert.Empty(h.Now.Errors);
+    }
+
+    [Fact]
+    public void InstantActions_UnderTheOldKey_StateRequest_AndAnUnknownAction()
+    {
+        using var h = new VehicleHarness();
+        int before = h.States.Count;
+        string json = """
+            {"headerId":3,"timestamp":"2024-01-01T00:00:00.00Z","version":"2.0.0","manufacturer":"Clumsy","serialNumber":"sim1",
+             "instantActions":[{"actionId":"s1","actionType":"stateRequest","blockingType":"NONE"},
+                               {"actionId":"x1","actionType":"liftTheRoof","blockingType":"HARD"}]}
+            """;
+        h.Vehicle.ReceiveInstantActions(Encoding.UTF8.GetBytes(json));
+        State s = h.States[^1];
+        Assert.True(h.States.Count > before);                 // the state asked for was raised
+        Assert.Equal(ActionStatus.Finished, VehicleHarness.Status(s, "s1"));
+        Assert.Equal(ActionStatus.Failed, VehicleHarness.Status(s, "x1"));
+        Vda5050Error e = Assert.Single(s.Errors);
+        Assert.Equal((ErrorTypes.InstantActionError, "x1", "liftTheRoof", "3"), (e.ErrorType, e.Ref("actionId"), e.Ref("actionType"), e.Ref("headerId")));
+
+        h.Vehicle.ReceiveInstantActions("{\"headerId\": 4}"u8);
+        Assert.Equal(ErrorTypes.ValidationError, h.Now.Errors[^1].ErrorType);
+        Assert.Equal("4", h.Now.Errors[^1].Ref("headerId"));
+    }
+
+    [Fact]
+    public void TheState_ReportsThePoseInMetres_AndRadiansWithinPi()
+    {
+        using var h = new VehicleHarness(new SimulatedVehicleOptions { StartX = 1500, StartY = -2500, StartHeading = 3 * Math.PI / 2 });
+        State s = h.Now;
+        Assert.Equal((1.5, -2.5), VehicleHarness.Position(s));
+        Assert.Equal(-Math.PI / 2, s.AgvPosition!.Theta, 9);
+        Assert.Equal((Orders.Map, true), (s.AgvPosition.MapId, s.AgvPosition.PositionInitialized));
+        Assert.Equal(OperatingMode.Automatic, s.OperatingMode);
+        Assert.False(s.Driving);
+    }
+}
