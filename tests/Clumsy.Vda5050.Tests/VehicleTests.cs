@@ -274,3 +274,55 @@ public sealed class VehicleTests
         Assert.False(s.Driving);
     }
 }
+
+/// <summary>The safety chain during an order: the watchdog, and an edge that ends off its node.</summary>
+public sealed class VehicleSafetyTests
+{
+    [Fact]
+    public void AWatchdogStop_DuringAnOrder_IsAFatalError_AndTheVehicleStaysHalted()
+    {
+        var clock = DriveClock.CreateVirtual();
+        using IDisposable participation = clock.Participate("test");
+        using var pilot = new StallingPilot(clock) { StallAtX = 1000 };
+        using var vehicle = new Vda5050Vehicle(pilot, new Vda5050VehicleOptions { SerialNumber = "stall1", Capabilities = new VehicleCapabilities { MapId = Orders.Map } });
+        vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (3, 0)));
+        long end = clock.Timestamp + DriveClock.ToNanoseconds(TimeSpan.FromSeconds(20));
+        while (vehicle.GetState().Errors.Count == 0)
+        {
+            Assert.True(clock.Timestamp < end, "no error within 20 s");
+            clock.Sleep(TimeSpan.FromMilliseconds(10));
+        }
+
+        Assert.True(pilot.Stalled);
+        Assert.Equal(1, pilot.WatchdogStops);
+        Vda5050Error e = Assert.Single(vehicle.GetState().Errors);
+        Assert.Equal((ErrorTypes.SafetyStop, ErrorLevel.Fatal, "e0"), (e.ErrorType, e.ErrorLevel, e.Ref("edgeId")));
+        Assert.Contains("Watchdog", e.ErrorDescription, StringComparison.Ordinal);
+
+        double x = pilot.X;
+        clock.Sleep(TimeSpan.FromSeconds(5));
+        Assert.Equal(x, pilot.X);                                   // drives zeroed, no new edge started
+        Assert.Equal(0.0, pilot.DObject.Read().Speed);
+        Assert.Equal("n0", vehicle.GetState().LastNodeId);
+        Assert.Equal(["n1"], vehicle.GetState().NodeStates.Select(n => n.NodeId));
+        Assert.False(vehicle.GetState().Driving);
+    }
+
+    [Fact]
+    public void AnEdgeThatEndsOutsideItsNodesDeviation_IsNodeNotReached_Fatal()
+    {
+        // Starting 0.5 rad off a 0.6 m edge, the vehicle cannot line up before the end: it ends
+        // at the node's position but not within 0.01 rad of its theta.
+        using var h = new VehicleHarness(new Clumsy.Sim.SimulatedVehicleOptions { StartHeading = 0.5 });
+        Order o = Orders.Line("o1", 0, (0, 0), (0.6, 0));
+        o.Nodes[1].NodePosition!.Theta = 0;
+        o.Nodes[1].NodePosition!.AllowedDeviationTheta = 0.01;
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(o).Outcome);
+        h.RunUntil(s => s.Errors.Count > 0, 30);
+        Vda5050Error e = Assert.Single(h.Now.Errors);
+        Assert.Equal((ErrorTypes.NodeNotReached, ErrorLevel.Fatal, "n1"), (e.ErrorType, e.ErrorLevel, e.Ref("nodeId")));
+        Assert.True(Math.Abs(h.Sim.TruePose.Heading) > 0.01, $"heading {h.Sim.TruePose.Heading}");
+        Assert.Equal("n0", h.Now.LastNodeId);
+        Assert.Equal(["n1"], h.Now.NodeStates.Select(n => n.NodeId));
+    }
+}
