@@ -124,6 +124,49 @@ public sealed class Vda5050Vehicle : IDisposable
         }
     }
 
+    /// <summary>The instant actions this vehicle performs.</summary>
+    public static IReadOnlyList<string> InstantActionTypes { get; } = ["startPause", "stopPause", "cancelOrder", "stateRequest"];
+
+    /// <summary>
+    /// The factsheet (§6.15) of this vehicle: a three-wheel carrier that drives straight lines
+    /// between node positions at up to <see cref="Vda5050VehicleOptions.Speed"/>, with the instant
+    /// actions it performs and the node and edge actions of its capabilities (header not stamped).
+    /// </summary>
+    /// <returns>A new factsheet message.</returns>
+    public Factsheet GetFactsheet()
+    {
+        var line = new SteeringLineFollowing();
+        var actions = InstantActionTypes.Select(t => new AgvActionFeature { ActionType = t, ActionScopes = ["INSTANT"] })
+            .Concat(Options.Capabilities.NodeActionTypes.Select(t => new AgvActionFeature { ActionType = t, ActionScopes = ["NODE"] }))
+            .Concat(Options.Capabilities.EdgeActionTypes.Select(t => new AgvActionFeature { ActionType = t, ActionScopes = ["EDGE"] }))
+            .ToList();
+        return new Factsheet
+        {
+            TypeSpecification = new TypeSpecification
+            {
+                SeriesName = "Clumsy",
+                SeriesDescription = "A Clumsy vehicle: straight edges between node positions, forwards or backwards; no turning on the spot, no trajectories.",
+                AgvKinematic = "THREEWHEEL",
+                AgvClass = "CARRIER",
+                MaxLoadMass = 0,
+                LocalizationTypes = ["NATURAL"],
+                NavigationTypes = ["VIRTUAL_LINE_GUIDED"],
+            },
+            PhysicalParameters = new PhysicalParameters
+            {
+                SpeedMin = Units.ToMetres(line.creepSpeed),
+                SpeedMax = Units.ToMetres(Options.Speed),
+                AccelerationMax = Units.ToMetres(line.acceleration),
+                DecelerationMax = Units.ToMetres(line.deceleration),
+                HeightMax = Units.ToMetres(Options.Height),
+                Width = Units.ToMetres(Options.Width),
+                Length = Units.ToMetres(Options.Length),
+            },
+            ProtocolLimits = new ProtocolLimits { Timing = new Timing { MinOrderInterval = 0, MinStateInterval = Options.MonitorInterval.TotalSeconds } },
+            ProtocolFeatures = new ProtocolFeatures { AgvActions = actions },
+        };
+    }
+
     /// <summary>Handles a received <c>order</c> payload: schema check, then <see cref="ReceiveOrder(Order)"/>.</summary>
     /// <param name="utf8Json">The payload.</param>
     /// <returns>The decision; a malformed payload is <see cref="OrderOutcome.Rejected"/> with its validationError.</returns>

@@ -33,6 +33,15 @@ public sealed record Vda5050VehicleOptions
     /// <summary>The operating mode reported. Default AUTOMATIC.</summary>
     public OperatingMode OperatingMode { get; init; } = OperatingMode.Automatic;
 
+    /// <summary>Width of the vehicle for the factsheet, mm. Default 800 (the simulator's).</summary>
+    public double Width { get; init; } = 800;
+
+    /// <summary>Length of the vehicle for the factsheet, mm. Default 1600 (the simulator's overhangs and wheelbase).</summary>
+    public double Length { get; init; } = 1600;
+
+    /// <summary>Height of the vehicle for the factsheet, mm. Default 500.</summary>
+    public double Height { get; init; } = 500;
+
     /// <summary>
     /// Reads the battery for the state; called under the vehicle's lock, must be quick and thread-safe.
     /// Default: a vehicle without battery telemetry (the simulator), reported as 100 %, not charging.
@@ -63,6 +72,11 @@ public sealed record Vda5050VehicleOptions
         if (!(StandstillSpeed > 0) || !(StandstillTurnRate > 0))
         {
             throw new ArgumentException("StandstillSpeed and StandstillTurnRate must be positive.", nameof(StandstillSpeed));
+        }
+
+        if (!(Width > 0) || !(Length > 0) || !(Height > 0))
+        {
+            throw new ArgumentException("Width, Length and Height must be positive (mm).", nameof(Width));
         }
 
         ArgumentNullException.ThrowIfNull(Capabilities, nameof(Capabilities));

@@ -1,0 +1,244 @@
+using System.Buffers;
+using MQTTnet;
+using MQTTnet.Protocol;
+
+namespace Clumsy.Vda5050;
+
+/// <summary>
+/// Connects one <see cref="Vda5050Vehicle"/> to an MQTT broker with its own MQTT client (and so
+/// its own last will): topics <c>interfaceName/majorVersion/manufacturer/serialNumber/topic</c>;
+/// subscribes <c>order</c> and <c>instantActions</c>; publishes <c>state</c> on every change
+/// (changes that come together are merged into one message) and at least every
+/// <see cref="Vda5050MqttOptions.StateInterval"/>, <c>visualization</c> every
+/// <see cref="Vda5050MqttOptions.VisualizationInterval"/>, <c>factsheet</c> retained, and
+/// <c>connection</c> with QoS 1, retained: ONLINE after connecting, OFFLINE before a clean
+/// disconnect, CONNECTIONBROKEN as the last will (§6.14). Other topics use QoS 0 (§6.2).
+/// </summary>
+/// <remarks>
+/// <para>Headers are stamped here (<see cref="HeaderStamper"/>): headerId counted per topic,
+/// timestamps in UTC that never go backwards, the configured protocol version.</para>
+/// <para>Not yet: reconnecting after a lost broker (the client stays disconnected and the vehicle
+/// stops at its last released node as always), TLS with a private CA.</para>
+/// <para><b>Threads.</b> <see cref="StartAsync"/> and <see cref="DisposeAsync"/> once each, from
+/// any thread. Messages are handed to the vehicle on MQTTnet's receive thread; publishing runs on
+/// one background task, so the vehicle's threads never wait for the network.</para>
+/// </remarks>
+public sealed class Vda5050MqttClient : IAsyncDisposable
+{
+    private readonly Vda5050Vehicle _vehicle;
+    private readonly IMqttClient _client;
+    private readonly HeaderStamper _stamper;
+    private readonly SemaphoreSlim _stateDirty = new(0, 1);
+    private readonly CancellationTokenSource _stop = new();
+    private Task _publisher = Task.CompletedTask;
+    private Task _visualizer = Task.CompletedTask;
+    private int _started;
+    private int _disposed;
+    private long _publishFailures;
+
+    /// <summary>Creates the client; nothing is connected until <see cref="StartAsync"/>.</summary>
+    /// <param name="vehicle">The vehicle.</param>
+    /// <param name="options">The broker and topics.</param>
+    /// <exception cref="ArgumentException">An option is out of range.</exception>
+    public Vda5050MqttClient(Vda5050Vehicle vehicle, Vda5050MqttOptions options)
+    {
+        ArgumentNullException.ThrowIfNull(vehicle);
+        ArgumentNullException.ThrowIfNull(options);
+        options.ThrowIfInvalid();
+        _vehicle = vehicle;
+        Options = options;
+        _stamper = new HeaderStamper(vehicle.Options.Manufacturer, vehicle.Options.SerialNumber, options.ProtocolVersion);
+        _client = new MqttClientFactory().CreateMqttClient();
+        _client.ApplicationMessageReceivedAsync += OnMessage;
+    }
+
+    /// <summary>The broker and topics.</summary>
+    public Vda5050MqttOptions Options { get; }
+
+    /// <summary>How many state or visualization messages could not be published.</summary>
+    public long PublishFailures => Interlocked.Read(ref _publishFailures);
+
+    /// <summary>Whether the MQTT client is connected now.</summary>
+    public bool IsConnected => _client.IsConnected;
+
+    /// <summary>The full topic of one of this vehicle's topics.</summary>
+    /// <param name="topic">The last level, e.g. <c>state</c>.</param>
+    /// <returns>e.g. <c>uagv/v2/Clumsy/sim1/state</c>.</returns>
+    public string Topic(string topic) =>
+        $"{Options.InterfaceName}/{Options.MajorVersion}/{_vehicle.Options.Manufacturer}/{_vehicle.Options.SerialNumber}/{topic}";
+
+    /// <summary>Connects (with the CONNECTIONBROKEN will), publishes ONLINE and the factsheet, subscribes, publishes the state, and starts publishing.</summary>
+    /// <param name="cancellationToken">Abandons the connection attempt.</param>
+    /// <returns>When connected and subscribed.</returns>
+    /// <exception cref="InvalidOperationException">Started before.</exception>
+    public async Task StartAsync(CancellationToken cancellationToken = default)
+    {
+        if (Interlocked.Exchange(ref _started, 1) != 0)
+        {
+            throw new InvalidOperationException("The MQTT client was started already.");
+        }
+
+        Connection will = _stamper.Stamp(new Connection { ConnectionState = ConnectionState.ConnectionBroken }, "connection");
+        MqttClientOptionsBuilder b = new MqttClientOptionsBuilder()
+            .WithTcpServer(Options.Host, Options.Port)
+            .WithClientId(Options.ClientId ?? $"{_vehicle.Options.Manufacturer}-{_vehicle.Options.SerialNumber}")
+            .WithCleanSession(true)
+            .WithWillTopic(Topic("connection"))
+            .WithWillPayload(Vda5050Json.SerializeToUtf8(will))
+            .WithWillQualityOfServiceLevel(MqttQualityOfServiceLevel.AtLeastOnce)
+            .WithWillRetain(true);
+        if (Options.Username is not null)
+        {
+            b = b.WithCredentials(Options.Username, Options.Password);
+        }
+
+        if (Options.UseTls)
+        {
+            b = b.WithTlsOptions(o => o.UseTls());
+        }
+
+        await _client.ConnectAsync(b.Build(), cancellationToken).ConfigureAwait(false);
+        await PublishConnection(ConnectionState.Online, cancellationToken).ConfigureAwait(false);
+        await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, cancellationToken).ConfigureAwait(false);
+        MqttClientSubscribeOptions subscribe = new MqttClientSubscribeOptionsBuilder()
+            .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.OrderTopic)).WithAtMostOnceQoS())
+            .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.InstantActionsTopic)).WithAtMostOnceQoS())
+            .Build();
+        await _client.SubscribeAsync(subscribe, cancellationToken).ConfigureAwait(false);
+        _vehicle.StateChanged += OnStateChanged;
+        _publisher = Task.Run(PublishStates, CancellationToken.None);
+        _visualizer = Task.Run(PublishVisualization, CancellationToken.None);
+    }
+
+    /// <summary>Publishes OFFLINE (retained) and disconnects cleanly, so the broker does not send the will.</summary>
+    /// <returns>When disconnected.</returns>
+    public async ValueTask DisposeAsync()
+    {
+        if (Interlocked.Exchange(ref _disposed, 1) != 0)
+        {
+            return;
+        }
+
+        _vehicle.StateChanged -= OnStateChanged;
+        await _stop.CancelAsync().ConfigureAwait(false);
+        await Task.WhenAll(_publisher, _visualizer).ConfigureAwait(false);
+        if (_client.IsConnected)
+        {
+            using var timeout = new CancellationTokenSource(TimeSpan.FromSeconds(5));
+            await PublishConnection(ConnectionState.Offline, timeout.Token).ConfigureAwait(false);
+            await _client.DisconnectAsync(new MqttClientDisconnectOptionsBuilder().WithReason(MqttClientDisconnectOptionsReason.NormalDisconnection).Build(), timeout.Token).ConfigureAwait(false);
+        }
+
+        _client.Dispose();
+        _stop.Dispose();
+        _stateDirty.Dispose();
+    }
+
+    private Task PublishConnection(ConnectionState state, CancellationToken ct) =>
+        Publish("connection", new Connection { ConnectionState = state }, MqttQualityOfServiceLevel.AtLeastOnce, retain: true, ct);
+
+    private async Task Publish(string topic, Vda5050Message message, MqttQualityOfServiceLevel qos, bool retain, CancellationToken ct)
+    {
+        byte[] payload = Vda5050Json.SerializeToUtf8(_stamper.Stamp(message, topic));
+        MqttApplicationMessage m = new MqttApplicationMessageBuilder()
+            .WithTopic(Topic(topic))
+            .WithPayload(payload)
+            .WithQualityOfServiceLevel(qos)
+            .WithRetainFlag(retain)
+            .Build();
+        await _client.PublishAsync(m, ct).ConfigureAwait(false);
+    }
+
+    /// <summary>Publishes from a background loop: a failure (the broker went away) is counted, and the loop goes on.</summary>
+    private async Task PublishInLoop(string topic, Vda5050Message message, CancellationToken ct)
+    {
+        try
+        {
+            await Publish(topic, message, MqttQualityOfServiceLevel.AtMostOnce, retain: false, ct).ConfigureAwait(false);
+        }
+        catch (OperationCanceledException) when (ct.IsCancellationRequested)
+        {
+            throw;
+        }
+#pragma warning disable CA1031 // any failure of the transport; the loop must survive it
+        catch (Exception)
+#pragma warning restore CA1031
+        {
+            Interlocked.Increment(ref _publishFailures);
+        }
+    }
+
+    private Task OnMessage(MqttApplicationMessageReceivedEventArgs e)
+    {
+        string topic = e.ApplicationMessage.Topic;
+        byte[] payload = e.ApplicationMessage.Payload.ToArray();
+        if (topic == Topic(Vda5050Json.OrderTopic))
+        {
+            _vehicle.ReceiveOrder(payload);
+        }
+        else if (topic == Topic(Vda5050Json.InstantActionsTopic))
+        {
+            _vehicle.ReceiveInstantActions(payload);
+        }
+
+        return Task.CompletedTask;
+    }
+
+    /// <summary>Called on the vehicle's threads: only marks the state dirty.</summary>
+    private void OnStateChanged(object? sender, StateChangedEventArgs e)
+    {
+        try
+        {
+            _stateDirty.Release();
+        }
+        catch (SemaphoreFullException)
+        {
+            // already marked: the changes are merged into one state message
+        }
+        catch (ObjectDisposedException)
+        {
+            // disposing
+        }
+    }
+
+    /// <summary>Publishes the state when it changed, and at least every StateInterval.</summary>
+    private async Task PublishStates()
+    {
+        CancellationToken ct = _stop.Token;
+        try
+        {
+            await PublishInLoop("state", _vehicle.GetState(), ct).ConfigureAwait(false);
+            while (!ct.IsCancellationRequested)
+            {
+                await _stateDirty.WaitAsync(Options.StateInterval, ct).ConfigureAwait(false);
+                if (_client.IsConnected)
+                {
+                    await PublishInLoop("state", _vehicle.GetState(), ct).ConfigureAwait(false);
+                }
+            }
+        }
+        catch (OperationCanceledException) when (ct.IsCancellationRequested)
+        {
+        }
+    }
+
+    private async Task PublishVisualization()
+    {
+        CancellationToken ct = _stop.Token;
+        using var timer = new PeriodicTimer(Options.VisualizationInterval);
+        try
+        {
+            while (await timer.WaitForNextTickAsync(ct).ConfigureAwait(false))
+            {
+                if (_client.IsConnected)
+                {
+                    State s = _vehicle.GetState();
+                    await PublishInLoop("visualization", new Visualization { AgvPosition = s.AgvPosition, Velocity = s.Velocity }, ct).ConfigureAwait(false);
+                }
+            }
+        }
+        catch (OperationCanceledException) when (ct.IsCancellationRequested)
+        {
+        }
+    }
+}

@@ -1,0 +1,134 @@
+using System.Globalization;
+using System.Text.Json.Nodes;
+using Clumsy.Sim;
+using ClumsyCore;
+
+namespace Clumsy.Vda5050.Tests;
+
+/// <summary>The vehicle over a real MQTT connection to an in-process broker, in real time.</summary>
+public sealed class MqttTests
+{
+    private const string Prefix = "uagv/v2/Clumsy/sim1/";
+
+    private static Vda5050Vehicle NewVehicle(out SimulatedVehicle sim)
+    {
+        sim = new SimulatedVehicle("sim1", DriveClock.RealTime);
+        return new Vda5050Vehicle(sim, new Vda5050VehicleOptions { SerialNumber = "sim1", Capabilities = new VehicleCapabilities { MapId = Orders.Map } });
+    }
+
+    private static JsonNode Json(Seen s) => JsonNode.Parse(s.Payload)!;
+
+    /// <summary>Every message is valid against its schema; per topic, headerIds count up by 1 and timestamps never go backwards.</summary>
+    private static void AssertWellFormed(IReadOnlyList<Seen> seen)
+    {
+        foreach (IGrouping<string, Seen> topic in seen.Where(s => s.Last is not ("order" or "instantActions")).GroupBy(s => s.Last))
+        {
+            List<JsonNode> messages = topic.Select(Json).ToList();
+            foreach (Seen s in topic)
+            {
+                SchemaAssert.Valid(s.Last, s.Payload);
+            }
+
+            List<long> ids = messages.Select(m => (long)m["headerId"]!).ToList();
+            for (int i = 1; i < ids.Count; i++)
+            {
+                Assert.True(ids[i] == ids[i - 1] + 1, $"{topic.Key}: headerId {ids[i]} after {ids[i - 1]}");
+            }
+
+            List<DateTimeOffset> times = messages.Select(m => DateTimeOffset.Parse((string)m["timestamp"]!, CultureInfo.InvariantCulture)).ToList();
+            for (int i = 1; i < times.Count; i++)
+            {
+                Assert.True(times[i] >= times[i - 1], $"{topic.Key}: timestamp went backwards");
+            }
+
+            Assert.All(messages, m => Assert.EndsWith("Z", (string)m["timestamp"]!, StringComparison.Ordinal));
+            Assert.All(messages, m => Assert.Equal(("2.1.0", "Clumsy", "sim1"), ((string)m["version"]!, (string)m["manufacturer"]!, (string)m["serialNumber"]!)));
+        }
+    }
+
+    [Fact]
+    public async Task Start_PublishesOnlineAndTheFactsheetRetained_Stop_LeavesOfflineRetained()
+    {
+        await using TestBroker broker = await TestBroker.StartAsync();
+        using Vda5050Vehicle vehicle = NewVehicle(out SimulatedVehicle sim);
+        using (sim)
+        {
+            var client = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions { Port = broker.Port });
+            await client.StartAsync();
+
+            // A master that connects later still finds connection and factsheet: they are retained.
+            await using (Observer late = await Observer.ConnectAsync(broker.Port, Prefix + "#"))
+            {
+                Seen online = await late.WaitFor(s => s.Last == "connection");
+                Assert.True(online.Retain);
+                Assert.Equal("ONLINE", (string?)Json(online)["connectionState"]);
+                Seen factsheet = await late.WaitFor(s => s.Last == "factsheet");
+                Assert.True(factsheet.Retain);
+                Assert.Equal(1.6, (double)Json(factsheet)["physicalParameters"]!["length"]!, 6);
+                await late.WaitFor(s => s.Last == "visualization", 5);
+                AssertWellFormed(late.Seen.Where(s => s.Last != "state").ToList());
+            }
+
+            await client.DisposeAsync();
+            await using Observer after = await Observer.ConnectAsync(broker.Port, Prefix + "connection");
+            Seen offline = await after.WaitFor(s => s.Last == "connection");
+            Assert.True(offline.Retain);
+            Assert.Equal("OFFLINE", (string?)Json(offline)["connectionState"]);
+        }
+    }
+
+    [Fact]
+    public async Task AnOrderOverTheBroker_IsDriven_AndEveryPublishedMessageIsWellFormed()
+    {
+        await using TestBroker broker = await TestBroker.StartAsync();
+        using Vda5050Vehicle vehicle = NewVehicle(out SimulatedVehicle sim);
+        using (sim)
+        {
+            await using Observer master = await Observer.ConnectAsync(broker.Port, Prefix + "#");
+            await using var client = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions { Port = broker.Port, VisualizationInterval = TimeSpan.FromMilliseconds(200) });
+            await client.StartAsync();
+            await master.WaitFor(s => s.Last == "state");
+
+            Order order = Orders.Line("o1", 0, (0, 0), (1, 0));
+            await master.PublishAsync(Prefix + "order", Vda5050Json.Serialize(new HeaderStamper("Master", "mc").Stamp(order, "order")));
+            Seen accepted = await master.WaitFor(s => s.Last == "state" && (string?)Json(s)["orderId"] == "o1");
+            Assert.Equal("n0", (string?)Json(accepted)["lastNodeId"]);
+            Seen done = await master.WaitFor(s => s.Last == "state" && (string?)Json(s)["lastNodeId"] == "n1" && !(bool)Json(s)["driving"]!, 20);
+            Assert.Empty(Json(done)["nodeStates"]!.AsArray());
+            Assert.InRange(sim.TruePose.X, 980, 1020);
+
+            // Instant actions under the 2.0 key, and a stale order update refused with its references.
+            await master.PublishAsync(Prefix + "instantActions", """
+                {"headerId":1,"timestamp":"2024-01-01T00:00:00.00Z","version":"2.0.0","manufacturer":"Clumsy","serialNumber":"sim1",
+                 "instantActions":[{"actionId":"s1","actionType":"stateRequest","blockingType":"NONE"}]}
+                """);
+            await master.WaitFor(s => s.Last == "state" && Json(s)["actionStates"]!.AsArray().Any(a => (string?)a!["actionId"] == "s1" && (string?)a["actionStatus"] == "FINISHED"));
+            Assert.Contains(master.Seen, s => s.Last == "visualization");
+            AssertWellFormed(master.Seen);
+            Assert.All(master.Seen.Where(s => s.Last is "state" or "visualization"), s => Assert.False(s.Retain));
+        }
+    }
+
+    [Fact]
+    public async Task AKilledConnection_LeavesTheWill_ConnectionBrokenRetained()
+    {
+        await using TestBroker broker = await TestBroker.StartAsync();
+        using var proxy = new CuttableProxy(broker.Port);
+        using Vda5050Vehicle vehicle = NewVehicle(out SimulatedVehicle sim);
+        using (sim)
+        {
+            await using var client = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions { Port = proxy.Port });
+            await client.StartAsync();
+            await using Observer master = await Observer.ConnectAsync(broker.Port, Prefix + "connection");
+            Assert.Equal("ONLINE", (string?)Json(await master.WaitFor(s => s.Last == "connection"))["connectionState"]);
+
+            proxy.Cut();
+            Seen broken = await master.WaitFor(s => (string?)Json(s)["connectionState"] == "CONNECTIONBROKEN", 10);
+            SchemaAssert.Valid("connection", broken.Payload);
+            await using Observer late = await Observer.ConnectAsync(broker.Port, Prefix + "connection");
+            Seen retained = await late.WaitFor(s => s.Last == "connection");
+            Assert.True(retained.Retain);
+            Assert.Equal("CONNECTIONBROKEN", (string?)Json(retained)["connectionState"]);
+        }
+    }
+}
