@@ -90,7 +90,7 @@ internal sealed class Observer : IAsyncDisposable
                 return s;
             }
 
-            Assert.True(DateTime.UtcNow < end, $"no matching message within {seconds} s; seen: {string.Join(" | ", _seen.Select(x => $"{x.Topic}: {x.Payload}").TakeLast(5))}");
+            Assert.True(DateTime.UtcNow < end, $"no matching message within {seconds} s; the last of each topic: {string.Join(" | ", _seen.GroupBy(x => x.Topic).Select(g => $"{g.Key}: {g.Last().Payload}"))}");
             await Task.Delay(20);
         }
     }

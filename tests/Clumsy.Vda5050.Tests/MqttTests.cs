@@ -12,7 +12,10 @@ public sealed class MqttTests
 
     private static Vda5050Vehicle NewVehicle(out SimulatedVehicle sim)
     {
-        sim = new SimulatedVehicle("sim1", DriveClock.RealTime);
+        // Real time on a shared, heavily loaded test machine: a 300 ms stall of a control cycle is
+        // a watchdog stop (a FATAL error, the vehicle halts; VehicleSafetyTests cover that in virtual
+        // time). These tests are about the transport, so the watchdog here waits 5 s.
+        sim = new SimulatedVehicle("sim1", DriveClock.RealTime) { Timeout = TimeSpan.FromSeconds(5) };
         return new Vda5050Vehicle(sim, new Vda5050VehicleOptions { SerialNumber = "sim1", Capabilities = new VehicleCapabilities { MapId = Orders.Map } });
     }
 
@@ -110,7 +113,7 @@ public sealed class MqttTests
     }
 
     [Fact]
-    public async Task AKilledConnection_LeavesTheWill_ConnectionBrokenRetained()
+    public async Task AKilledConnection_LeavesTheWill_ConnectionBrokenRetained_AndTheVehicleComesBack()
     {
         await using TestBroker broker = await TestBroker.StartAsync();
         using var proxy = new CuttableProxy(broker.Port);
@@ -129,6 +132,18 @@ public sealed class MqttTests
             Seen retained = await late.WaitFor(s => s.Last == "connection");
             Assert.True(retained.Retain);
             Assert.Equal("CONNECTIONBROKEN", (string?)Json(retained)["connectionState"]);
+
+            // It reconnects by itself (through the proxy, which accepts again): will set again, ONLINE again, subscribed again.
+            await master.WaitFor(s => (long)Json(s)["headerId"]! > (long)Json(broken)["headerId"]! && (string?)Json(s)["connectionState"] == "ONLINE", 10);
+            Assert.True(client.Disconnects >= 1);
+            await using Observer states = await Observer.ConnectAsync(broker.Port, Prefix + "state");
+            await states.PublishAsync(Prefix + "order", Vda5050Json.Serialize(new HeaderStamper("Master", "mc").Stamp(Orders.Line("after", 0, (0, 0), (0.5, 0)), "order")));
+            await states.WaitFor(s => (string?)Json(s)["orderId"] == "after" && (string?)Json(s)["lastNodeId"] == "n1" && !(bool)Json(s)["driving"]!, 20);
+            AssertWellFormed(master.Seen);
+
+            proxy.Cut(); // and once more: the second will is the next headerId again
+            await master.WaitFor(s => master.Seen.Count(x => (string?)Json(x)["connectionState"] == "CONNECTIONBROKEN") >= 2, 10);
+            AssertWellFormed(master.Seen);
         }
     }
 }

@@ -17,8 +17,9 @@ namespace Clumsy.Vda5050;
 /// <remarks>
 /// <para>Headers are stamped here (<see cref="HeaderStamper"/>): headerId counted per topic,
 /// timestamps in UTC that never go backwards, the configured protocol version.</para>
-/// <para>Not yet: reconnecting after a lost broker (the client stays disconnected and the vehicle
-/// stops at its last released node as always), TLS with a private CA.</para>
+/// <para>A lost broker is reconnected with backoff (<see cref="Vda5050MqttOptions.ReconnectDelayMin"/>
+/// doubling up to <see cref="Vda5050MqttOptions.ReconnectDelayMax"/>): the will is set again, ONLINE
+/// published again, the topics subscribed again. Not yet: TLS with a private CA.</para>
 /// <para><b>Threads.</b> <see cref="StartAsync"/> and <see cref="DisposeAsync"/> once each, from
 /// any thread. Messages are handed to the vehicle on MQTTnet's receive thread; publishing runs on
 /// one background task, so the vehicle's threads never wait for the network.</para>
@@ -32,6 +33,9 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     private readonly CancellationTokenSource _stop = new();
     private Task _publisher = Task.CompletedTask;
     private Task _visualizer = Task.CompletedTask;
+    private Task _reconnect = Task.CompletedTask;
+    private int _reconnecting;
+    private long _disconnects;
     private int _started;
     private int _disposed;
     private long _publishFailures;
@@ -58,6 +62,9 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     /// <summary>How many state or visualization messages could not be published.</summary>
     public long PublishFailures => Interlocked.Read(ref _publishFailures);
 
+    /// <summary>How many times the connection to the broker was lost (and a reconnect begun).</summary>
+    public long Disconnects => Interlocked.Read(ref _disconnects);
+
     /// <summary>Whether the MQTT client is connected now.</summary>
     public bool IsConnected => _client.IsConnected;
 
@@ -67,7 +74,7 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     public string Topic(string topic) =>
         $"{Options.InterfaceName}/{Options.MajorVersion}/{_vehicle.Options.Manufacturer}/{_vehicle.Options.SerialNumber}/{topic}";
 
-    /// <summary>Connects (with the CONNECTIONBROKEN will), publishes ONLINE and the factsheet, subscribes, publishes the state, and starts publishing.</summary>
+    /// <summary>Connects (with the CONNECTIONBROKEN will), subscribes, publishes ONLINE and the factsheet, publishes the state, and starts publishing.</summary>
     /// <param name="cancellationToken">Abandons the connection attempt.</param>
     /// <returns>When connected and subscribed.</returns>
     /// <exception cref="InvalidOperationException">Started before.</exception>
@@ -78,6 +85,22 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
             throw new InvalidOperationException("The MQTT client was started already.");
         }
 
+        await ConnectOnceAsync(cancellationToken).ConfigureAwait(false);
+        _client.DisconnectedAsync += OnDisconnected;
+        _vehicle.StateChanged += OnStateChanged;
+        _publisher = Task.Run(PublishStates, CancellationToken.None);
+        _visualizer = Task.Run(PublishVisualization, CancellationToken.None);
+    }
+
+    /// <summary>
+    /// One connection: ONLINE and the will are stamped together before connecting (ONLINE first),
+    /// so the connection topic's headerIds still count up when the broker sends the will later.
+    /// Then the subscriptions (a clean session has none; made first, so that a master that sees
+    /// ONLINE can send an order at once), ONLINE, the factsheet and a fresh state.
+    /// </summary>
+    private async Task ConnectOnceAsync(CancellationToken ct)
+    {
+        Connection online = _stamper.Stamp(new Connection { ConnectionState = ConnectionState.Online }, "connection");
         Connection will = _stamper.Stamp(new Connection { ConnectionState = ConnectionState.ConnectionBroken }, "connection");
         MqttClientOptionsBuilder b = new MqttClientOptionsBuilder()
             .WithTcpServer(Options.Host, Options.Port)
@@ -97,17 +120,65 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
             b = b.WithTlsOptions(o => o.UseTls());
         }
 
-        await _client.ConnectAsync(b.Build(), cancellationToken).ConfigureAwait(false);
-        await PublishConnection(ConnectionState.Online, cancellationToken).ConfigureAwait(false);
-        await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, cancellationToken).ConfigureAwait(false);
+        await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
         MqttClientSubscribeOptions subscribe = new MqttClientSubscribeOptionsBuilder()
             .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.OrderTopic)).WithAtMostOnceQoS())
             .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.InstantActionsTopic)).WithAtMostOnceQoS())
             .Build();
-        await _client.SubscribeAsync(subscribe, cancellationToken).ConfigureAwait(false);
-        _vehicle.StateChanged += OnStateChanged;
-        _publisher = Task.Run(PublishStates, CancellationToken.None);
-        _visualizer = Task.Run(PublishVisualization, CancellationToken.None);
+        await _client.SubscribeAsync(subscribe, ct).ConfigureAwait(false);
+        await PublishStamped("connection", online, MqttQualityOfServiceLevel.AtLeastOnce, retain: true, ct).ConfigureAwait(false);
+        await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, ct).ConfigureAwait(false);
+        OnStateChanged(this, null);
+    }
+
+    /// <summary>
+    /// The broker went away (not a disconnect of ours): reconnect with backoff until it is back
+    /// or the client is disposed. What the vehicle published meanwhile is not kept: after the
+    /// reconnect the current state goes out, so nothing old arrives out of order. The vehicle itself
+    /// goes on with its order and stops at its last released node, as always.
+    /// </summary>
+    private Task OnDisconnected(MqttClientDisconnectedEventArgs e)
+    {
+        if (Volatile.Read(ref _disposed) != 0 || Interlocked.Exchange(ref _reconnecting, 1) != 0)
+        {
+            return Task.CompletedTask;
+        }
+
+        Interlocked.Increment(ref _disconnects);
+        _reconnect = Task.Run(async () =>
+        {
+            CancellationToken ct = _stop.Token;
+            TimeSpan delay = Options.ReconnectDelayMin;
+            try
+            {
+                while (!ct.IsCancellationRequested && !_client.IsConnected)
+                {
+                    await Task.Delay(delay, ct).ConfigureAwait(false);
+                    try
+                    {
+                        await ConnectOnceAsync(ct).ConfigureAwait(false);
+                    }
+                    catch (OperationCanceledException) when (ct.IsCancellationRequested)
+                    {
+                        throw;
+                    }
+#pragma warning disable CA1031 // the broker is still away: try again later
+                    catch (Exception)
+#pragma warning restore CA1031
+                    {
+                        delay = TimeSpan.FromTicks(Math.Min(delay.Ticks * 2, Options.ReconnectDelayMax.Ticks));
+                    }
+                }
+            }
+            catch (OperationCanceledException) when (ct.IsCancellationRequested)
+            {
+            }
+            finally
+            {
+                Volatile.Write(ref _reconnecting, 0);
+            }
+        }, CancellationToken.None);
+        return Task.CompletedTask;
     }
 
     /// <summary>Publishes OFFLINE (retained) and disconnects cleanly, so the broker does not send the will.</summary>
@@ -120,8 +191,9 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         }
 
         _vehicle.StateChanged -= OnStateChanged;
+        _client.DisconnectedAsync -= OnDisconnected;
         await _stop.CancelAsync().ConfigureAwait(false);
-        await Task.WhenAll(_publisher, _visualizer).ConfigureAwait(false);
+        await Task.WhenAll(_publisher, _visualizer, _reconnect).ConfigureAwait(false);
         if (_client.IsConnected)
         {
             using var timeout = new CancellationTokenSource(TimeSpan.FromSeconds(5));
@@ -137,9 +209,12 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     private Task PublishConnection(ConnectionState state, CancellationToken ct) =>
         Publish("connection", new Connection { ConnectionState = state }, MqttQualityOfServiceLevel.AtLeastOnce, retain: true, ct);
 
-    private async Task Publish(string topic, Vda5050Message message, MqttQualityOfServiceLevel qos, bool retain, CancellationToken ct)
+    private Task Publish(string topic, Vda5050Message message, MqttQualityOfServiceLevel qos, bool retain, CancellationToken ct) =>
+        PublishStamped(topic, _stamper.Stamp(message, topic), qos, retain, ct);
+
+    private async Task PublishStamped(string topic, Vda5050Message message, MqttQualityOfServiceLevel qos, bool retain, CancellationToken ct)
     {
-        byte[] payload = Vda5050Json.SerializeToUtf8(_stamper.Stamp(message, topic));
+        byte[] payload = Vda5050Json.SerializeToUtf8(message);
         MqttApplicationMessage m = new MqttApplicationMessageBuilder()
             .WithTopic(Topic(topic))
             .WithPayload(payload)
@@ -185,7 +260,7 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     }
 
     /// <summary>Called on the vehicle's threads: only marks the state dirty.</summary>
-    private void OnStateChanged(object? sender, StateChangedEventArgs e)
+    private void OnStateChanged(object? sender, StateChangedEventArgs? e)
     {
         try
         {

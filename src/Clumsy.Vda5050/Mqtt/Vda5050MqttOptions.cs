@@ -34,6 +34,12 @@ public sealed record Vda5050MqttOptions
     /// <summary>How often visualization is published. Default 1 s.</summary>
     public TimeSpan VisualizationInterval { get; init; } = TimeSpan.FromSeconds(1);
 
+    /// <summary>First wait before reconnecting to a lost broker; doubled after each failed attempt. Default 100 ms.</summary>
+    public TimeSpan ReconnectDelayMin { get; init; } = TimeSpan.FromMilliseconds(100);
+
+    /// <summary>Longest wait between reconnect attempts. Default 5 s.</summary>
+    public TimeSpan ReconnectDelayMax { get; init; } = TimeSpan.FromSeconds(5);
+
     /// <summary>The MQTT client id; null for <c>manufacturer-serialNumber</c>.</summary>
     public string? ClientId { get; init; }
 
@@ -58,6 +64,11 @@ public sealed record Vda5050MqttOptions
         if (StateInterval <= TimeSpan.Zero || StateInterval > TimeSpan.FromSeconds(30))
         {
             throw new ArgumentException($"StateInterval must be above 0 and at most 30 s (§6.10); it is {StateInterval}.", nameof(StateInterval));
+        }
+
+        if (ReconnectDelayMin <= TimeSpan.Zero || ReconnectDelayMax < ReconnectDelayMin)
+        {
+            throw new ArgumentException("ReconnectDelayMin must be positive and at most ReconnectDelayMax.", nameof(ReconnectDelayMin));
         }
 
         if (VisualizationInterval < TimeSpan.FromMilliseconds(10))
