@@ -175,12 +175,7 @@ public sealed class Vda5050Vehicle : IDisposable
         ParseResult<Order> parsed = Vda5050Json.ParseOrder(utf8Json);
         if (parsed.Message is null)
         {
-            lock (_lock)
-            {
-                AddWarning(parsed.Error!);
-            }
-
-            Raise();
+            ReportMalformed(parsed.Error!);
             return new OrderDecision(OrderOutcome.Rejected, [parsed.Error!]);
         }
 
@@ -231,12 +226,7 @@ public sealed class Vda5050Vehicle : IDisposable
         ParseResult<InstantActions> parsed = Vda5050Json.ParseInstantActions(utf8Json);
         if (parsed.Message is null)
         {
-            lock (_lock)
-            {
-                AddWarning(parsed.Error!);
-            }
-
-            Raise();
+            ReportMalformed(parsed.Error!);
             return;
         }
 
@@ -603,6 +593,17 @@ public sealed class Vda5050Vehicle : IDisposable
                 new("nodeId", plan.To.NodeId),
             ],
         });
+    }
+
+    /// <summary>A malformed message (§6.6.4.1): its validationError goes into the state, which is raised.</summary>
+    private void ReportMalformed(Vda5050Error e)
+    {
+        lock (_lock)
+        {
+            AddWarning(e);
+        }
+
+        Raise();
     }
 
     private void AddWarning(Vda5050Error e)
