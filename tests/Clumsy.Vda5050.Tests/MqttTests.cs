@@ -103,9 +103,12 @@ public sealed class MqttTests
             // Instant actions under the 2.0 key, and a stale order update refused with its references.
             await master.PublishAsync(Prefix + "instantActions", """
                 {"headerId":1,"timestamp":"2024-01-01T00:00:00.00Z","version":"2.0.0","manufacturer":"Clumsy","serialNumber":"sim1",
-                 "instantActions":[{"actionId":"s1","actionType":"stateRequest","blockingType":"NONE"}]}
+                 "instantActions":[{"actionId":"s1","actionType":"stateRequest","blockingType":"NONE"},
+                                   {"actionId":"f1","actionType":"factsheetRequest","blockingType":"NONE"}]}
                 """);
             await master.WaitFor(s => s.Last == "state" && Json(s)["actionStates"]!.AsArray().Any(a => (string?)a!["actionId"] == "s1" && (string?)a["actionStatus"] == "FINISHED"));
+            Seen again = await master.WaitFor(s => s.Last == "factsheet" && (long)Json(s)["headerId"]! == 1); // the second factsheet, asked for
+            Assert.Contains(Json(again)["protocolFeatures"]!["agvActions"]!.AsArray(), a => (string?)a!["actionType"] == "factsheetRequest");
             Assert.Contains(master.Seen, s => s.Last == "visualization");
             AssertWellFormed(master.Seen);
             Assert.All(master.Seen.Where(s => s.Last is "state" or "visualization"), s => Assert.False(s.Retain));

@@ -257,6 +257,14 @@ public sealed class VehicleTests
         Vda5050Error e = Assert.Single(s.Errors);
         Assert.Equal((ErrorTypes.InstantActionError, "x1", "liftTheRoof", "3"), (e.ErrorType, e.Ref("actionId"), e.Ref("actionType"), e.Ref("headerId")));
 
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("f1", "factsheetRequest")));
+        Assert.Equal(ActionStatus.Failed, VehicleHarness.Status(h.Now, "f1")); // no transport attached to send it
+        int asked = 0;
+        h.Vehicle.FactsheetRequested += (_, _) => asked++;
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("f2", "factsheetRequest")));
+        Assert.Equal((ActionStatus.Finished, 1), (VehicleHarness.Status(h.Now, "f2")!.Value, asked));
+        SchemaAssert.Valid("factsheet", Vda5050Json.Serialize(new HeaderStamper("Clumsy", "sim1").Stamp(h.Vehicle.GetFactsheet(), "factsheet")));
+
         h.Vehicle.ReceiveInstantActions("{\"headerId\": 4}"u8);
         Assert.Equal(ErrorTypes.ValidationError, h.Now.Errors[^1].ErrorType);
         Assert.Equal("4", h.Now.Errors[^1].Ref("headerId"));

@@ -88,6 +88,7 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         await ConnectOnceAsync(cancellationToken).ConfigureAwait(false);
         _client.DisconnectedAsync += OnDisconnected;
         _vehicle.StateChanged += OnStateChanged;
+        _vehicle.FactsheetRequested += OnFactsheetRequested;
         _publisher = Task.Run(PublishStates, CancellationToken.None);
         _visualizer = Task.Run(PublishVisualization, CancellationToken.None);
     }
@@ -191,6 +192,7 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         }
 
         _vehicle.StateChanged -= OnStateChanged;
+        _vehicle.FactsheetRequested -= OnFactsheetRequested;
         _client.DisconnectedAsync -= OnDisconnected;
         await _stop.CancelAsync().ConfigureAwait(false);
         await Task.WhenAll(_publisher, _visualizer, _reconnect).ConfigureAwait(false);
@@ -257,6 +259,27 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         }
 
         return Task.CompletedTask;
+    }
+
+    /// <summary>factsheetRequest: the factsheet goes out again (retained), off the receiving thread.</summary>
+    private void OnFactsheetRequested(object? sender, EventArgs e)
+    {
+        CancellationToken ct = _stop.Token;
+        _ = Task.Run(
+            async () =>
+            {
+                try
+                {
+                    await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, ct).ConfigureAwait(false);
+                }
+#pragma warning disable CA1031 // the broker went away: counted like every failed publish
+                catch (Exception)
+#pragma warning restore CA1031
+                {
+                    Interlocked.Increment(ref _publishFailures);
+                }
+            },
+            CancellationToken.None);
     }
 
     /// <summary>Called on the vehicle's threads: only marks the state dirty.</summary>

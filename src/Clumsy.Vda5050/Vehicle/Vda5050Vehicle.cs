@@ -36,7 +36,8 @@ namespace Clumsy.Vda5050;
 /// <para><b>Instant actions.</b> <c>startPause</c> (RUNNING until the vehicle stands, then FINISHED
 /// and <c>paused</c>), <c>stopPause</c> (the edge is driven on), <c>cancelOrder</c> (the vehicle stops
 /// where it is; RUNNING until it stands, then FINISHED; without an order FAILED with a
-/// <c>noOrderToCancel</c> warning, §6.6.3.2), <c>stateRequest</c>. Others are FAILED with an
+/// <c>noOrderToCancel</c> warning, §6.6.3.2), <c>stateRequest</c>, <c>factsheetRequest</c> (through
+/// <see cref="FactsheetRequested"/>). Others are FAILED with an
 /// <c>instantActionError</c> warning.</para>
 /// <para><b>Threads.</b> Every public member may be called from any thread. Messages are handled
 /// on the caller's thread; the edges are driven by the vehicle's worker thread and the pose is
@@ -102,6 +103,13 @@ public sealed class Vda5050Vehicle : IDisposable
     /// <summary>Raised after every event that changes the state (§6.10), with a snapshot of it (header not stamped).</summary>
     public event EventHandler<StateChangedEventArgs>? StateChanged;
 
+    /// <summary>
+    /// Raised for a <c>factsheetRequest</c> instant action, on the thread that handed the action in,
+    /// after the state is updated: the transport publishes <see cref="GetFactsheet"/>. Without a
+    /// handler the action is FAILED (there is nobody to send the factsheet).
+    /// </summary>
+    public event EventHandler? FactsheetRequested;
+
     /// <summary>The vehicle's parameters.</summary>
     public Vda5050VehicleOptions Options { get; }
 
@@ -125,7 +133,7 @@ public sealed class Vda5050Vehicle : IDisposable
     }
 
     /// <summary>The instant actions this vehicle performs.</summary>
-    public static IReadOnlyList<string> InstantActionTypes { get; } = ["startPause", "stopPause", "cancelOrder", "stateRequest"];
+    public static IReadOnlyList<string> InstantActionTypes { get; } = ["startPause", "stopPause", "cancelOrder", "stateRequest", "factsheetRequest"];
 
     /// <summary>
     /// The factsheet (§6.15) of this vehicle: a three-wheel carrier that drives straight lines
@@ -239,6 +247,7 @@ public sealed class Vda5050Vehicle : IDisposable
     {
         ArgumentNullException.ThrowIfNull(message);
         DriveTask? toStop = null;
+        bool factsheetWanted = false;
         lock (_lock)
         {
             ObjectDisposedException.ThrowIf(_disposed, this);
@@ -290,6 +299,19 @@ public sealed class Vda5050Vehicle : IDisposable
                     case "stateRequest":
                         state.ActionStatus = ActionStatus.Finished; // the state raised below is the one asked for
                         break;
+                    case "factsheetRequest":
+                        if (FactsheetRequested is null)
+                        {
+                            state.ActionStatus = ActionStatus.Failed;
+                            state.ResultDescription = "no transport is attached to send the factsheet";
+                        }
+                        else
+                        {
+                            state.ActionStatus = ActionStatus.Finished; // handed to the transport below
+                            factsheetWanted = true;
+                        }
+
+                        break;
                     default:
                         state.ActionStatus = ActionStatus.Failed;
                         state.ResultDescription = $"this vehicle does not perform the instant action {a.ActionType}";
@@ -307,6 +329,10 @@ public sealed class Vda5050Vehicle : IDisposable
 
         toStop?.Stop();
         Raise();
+        if (factsheetWanted)
+        {
+            FactsheetRequested?.Invoke(this, EventArgs.Empty);
+        }
     }
 
     /// <summary>
