@@ -22,7 +22,7 @@ public sealed class MqttTests
     private static JsonNode Json(Seen s) => JsonNode.Parse(s.Payload)!;
 
     /// <summary>Every message is valid against its schema; per topic, headerIds count up by 1 and timestamps never go backwards.</summary>
-    private static void AssertWellFormed(IReadOnlyList<Seen> seen)
+    private static void AssertWellFormed(IReadOnlyList<Seen> seen, string version = "2.1.0")
     {
         foreach (IGrouping<string, Seen> topic in seen.Where(s => s.Last is not ("order" or "instantActions")).GroupBy(s => s.Last))
         {
@@ -45,7 +45,7 @@ public sealed class MqttTests
             }
 
             Assert.All(messages, m => Assert.EndsWith("Z", (string)m["timestamp"]!, StringComparison.Ordinal));
-            Assert.All(messages, m => Assert.Equal(("2.1.0", "Clumsy", "sim1"), ((string)m["version"]!, (string)m["manufacturer"]!, (string)m["serialNumber"]!)));
+            Assert.All(messages, m => Assert.Equal((version, "Clumsy", "sim1"), ((string)m["version"]!, (string)m["manufacturer"]!, (string)m["serialNumber"]!)));
         }
     }
 
@@ -147,6 +147,23 @@ public sealed class MqttTests
             proxy.Cut(); // and once more: the second will is the next headerId again
             await master.WaitFor(s => master.Seen.Count(x => (string?)Json(x)["connectionState"] == "CONNECTIONBROKEN") >= 2, 10);
             AssertWellFormed(master.Seen);
+        }
+    }
+
+    [Fact]
+    public async Task WithoutEvents_TheStateStillGoesOutEveryStateInterval_InTheConfiguredProtocolVersion()
+    {
+        await using TestBroker broker = await TestBroker.StartAsync();
+        using Vda5050Vehicle vehicle = NewVehicle(out SimulatedVehicle sim);
+        using (sim)
+        {
+            await using Observer master = await Observer.ConnectAsync(broker.Port, Prefix + "#");
+            await using var client = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions { Port = broker.Port, ProtocolVersion = "2.0.0", StateInterval = TimeSpan.FromMilliseconds(300) });
+            await client.StartAsync();
+            await master.WaitFor(s => s.Last == "state" && (long)Json(s)["headerId"]! >= 6, 10);
+            List<DateTimeOffset> times = master.Seen.Where(s => s.Last == "state").Select(s => DateTimeOffset.Parse((string)Json(s)["timestamp"]!, CultureInfo.InvariantCulture)).ToList();
+            Assert.True(times[^1] - times[2] >= TimeSpan.FromMilliseconds(3 * 290), "states came faster than the interval without events");
+            AssertWellFormed(master.Seen, "2.0.0");
         }
     }
 }
