@@ -12,6 +12,7 @@ public sealed class Connection : Vda5050Message
 }
 
 /// <summary>State of the vehicle's connection to the broker.</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<ConnectionState>))]
 public enum ConnectionState
 {

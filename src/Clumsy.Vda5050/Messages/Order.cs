@@ -257,6 +257,7 @@ public sealed class ActionParameter
 }
 
 /// <summary>An action's blocking type (§6.6.6).</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<BlockingType>))]
 public enum BlockingType
 {

@@ -376,6 +376,7 @@ public sealed class SafetyState
 }
 
 /// <summary>Status of an action (§6.11). <c>PAUSED</c> is in the protocol text although the 2.1.0 state schema lacks it.</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<ActionStatus>))]
 public enum ActionStatus
 {
@@ -405,6 +406,7 @@ public enum ActionStatus
 }
 
 /// <summary>Level of an error.</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<ErrorLevel>))]
 public enum ErrorLevel
 {
@@ -418,6 +420,7 @@ public enum ErrorLevel
 }
 
 /// <summary>Level of an information.</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<InfoLevel>))]
 public enum InfoLevel
 {
@@ -431,6 +434,7 @@ public enum InfoLevel
 }
 
 /// <summary>Who controls the AGV (§6.10.6, operating modes).</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<OperatingMode>))]
 public enum OperatingMode
 {
@@ -456,6 +460,7 @@ public enum OperatingMode
 }
 
 /// <summary>Acknowledge type of an e-stop.</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 [JsonConverter(typeof(JsonStringEnumConverter<EStop>))]
 public enum EStop
 {

@@ -3,6 +3,7 @@ using System.Globalization;
 namespace Clumsy.Vda5050;
 
 /// <summary>What became of a received order.</summary>
+/// <remarks><b>Threads.</b> A value; any thread.</remarks>
 public enum OrderOutcome
 {
     /// <summary>Taken over as a new order.</summary>
@@ -21,6 +22,7 @@ public enum OrderOutcome
 /// <summary>The decision on a received order.</summary>
 /// <param name="Outcome">What became of it.</param>
 /// <param name="Errors">The errors to report when it was rejected; empty otherwise.</param>
+/// <remarks><b>Threads.</b> Immutable; any thread.</remarks>
 public sealed record OrderDecision(OrderOutcome Outcome, IReadOnlyList<Vda5050Error> Errors);
 
 /// <summary>

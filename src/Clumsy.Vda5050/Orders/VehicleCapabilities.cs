@@ -164,6 +164,7 @@ public sealed record VehicleCapabilities
 /// <param name="Y">m.</param>
 /// <param name="Theta">rad.</param>
 /// <param name="MapId">The map.</param>
+/// <remarks><b>Threads.</b> Immutable; any thread.</remarks>
 public readonly record struct VehiclePose(double X, double Y, double Theta, string MapId);
 
 /// <summary>The straight line between two node positions, m and rad.</summary>
