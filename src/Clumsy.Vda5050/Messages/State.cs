@@ -503,6 +503,9 @@ public static class ErrorTypes
     /// <summary>The vehicle ended an edge but is not within the end node's deviation (FATAL).</summary>
     public const string NodeNotReached = "nodeNotReached";
 
+    /// <summary>A node action that failed (a drop without a load).</summary>
+    public const string ActionFailed = "actionFailed";
+
     /// <summary>An instant action the vehicle does not know, or cannot perform now.</summary>
     public const string InstantActionError = "instantActionError";
 }

@@ -25,8 +25,8 @@ public sealed record VehicleCapabilities
     /// <summary>The vehicle's own orientation tolerance, used where a node's <c>allowedDeviationTheta</c> is 0 or absent, rad. Default 0.1.</summary>
     public double DefaultDeviationTheta { get; init; } = 0.1;
 
-    /// <summary>Node action types the vehicle performs. Default: none (an order with a node action is refused).</summary>
-    public IReadOnlySet<string> NodeActionTypes { get; init; } = new HashSet<string>(StringComparer.Ordinal);
+    /// <summary>Node action types the vehicle performs. Default: the simulated <c>wait</c> (parameter <c>duration</c>, s), <c>pick</c> and <c>drop</c>; an order with any other node action is refused.</summary>
+    public IReadOnlySet<string> NodeActionTypes { get; init; } = NodeActionRunner.Types;
 
     /// <summary>Edge action types the vehicle performs. Default: none (an order with an edge action is refused).</summary>
     public IReadOnlySet<string> EdgeActionTypes { get; init; } = new HashSet<string>(StringComparer.Ordinal);
@@ -87,6 +87,11 @@ public sealed record VehicleCapabilities
             foreach (VdaAction a in n.Actions.Where(a => !NodeActionTypes.Contains(a.ActionType)))
             {
                 Fail($"Node {n.NodeId} has action {a.ActionId} of type {a.ActionType}, which this vehicle does not perform on nodes.", where, new Reference("actionId", a.ActionId), new Reference("actionType", a.ActionType));
+            }
+
+            foreach (VdaAction a in n.Actions.Where(a => a.ActionType == "wait" && NodeActionTypes.Contains("wait") && NodeActionRunner.WaitDuration(a) is null))
+            {
+                Fail($"Action {a.ActionId} (wait) on node {n.NodeId} needs a parameter duration: a positive number of seconds.", where, new Reference("actionId", a.ActionId), new Reference("field", "duration"));
             }
         }
 

@@ -33,6 +33,10 @@ namespace Clumsy.Vda5050;
 /// end node's deviation (<c>nodeNotReached</c>). The vehicle then does not move on by itself: the
 /// order is kept, and it drives again only after <see cref="ResetSafetyStop"/> (a person at the
 /// vehicle).</para>
+/// <para><b>Node actions.</b> Announced WAITING with the order, triggered in order when their node
+/// is traversed (the first node's on acceptance): <c>wait</c>, <c>pick</c>, <c>drop</c>, simulated
+/// by time; HARD runs alone, HARD and SOFT hold the vehicle on the node, NONE runs on while it
+/// drives (see <c>NodeActionRunner</c>). A paused vehicle's actions go on. Edge actions: none yet.</para>
 /// <para><b>Instant actions.</b> <c>startPause</c> (RUNNING until the vehicle stands, then FINISHED
 /// and <c>paused</c>), <c>stopPause</c> (the edge is driven on), <c>cancelOrder</c> (the vehicle stops
 /// where it is; RUNNING until it stands, then FINISHED; without an order FAILED with a
@@ -60,6 +64,7 @@ public sealed class Vda5050Vehicle : IDisposable
     private readonly ClockSignal _workerExited;
     private readonly ClockSignal _monitorExited;
     private readonly List<ActionState> _actionStates = [];
+    private readonly NodeActionRunner _actions;
     private readonly List<Vda5050Error> _warnings = [];
     private readonly List<Vda5050Error> _fatal = [];
 
@@ -91,6 +96,7 @@ public sealed class Vda5050Vehicle : IDisposable
         _pilot = pilot;
         Options = options;
         _book = new OrderBook(options.Capabilities);
+        _actions = new NodeActionRunner(options.LoadHandlingTime);
         DriveClock clock = pilot.Clock;
         _wake = clock.CreateSignal();
         _stopMonitor = clock.CreateSignal();
@@ -200,6 +206,7 @@ public sealed class Vda5050Vehicle : IDisposable
         lock (_lock)
         {
             ObjectDisposedException.ThrowIf(_disposed, this);
+            HashSet<string> horizonActions = _book.Nodes.Where(n => !n.Released).SelectMany(n => n.Actions).Select(a => a.ActionId).ToHashSet(StringComparer.Ordinal);
             d = _book.Receive(order, CurrentPose(), _actionStates.Any(a => a.ActionStatus is not (ActionStatus.Finished or ActionStatus.Failed)));
             switch (d.Outcome)
             {
@@ -207,10 +214,14 @@ public sealed class Vda5050Vehicle : IDisposable
                     _generation++;
                     _warnings.Clear();
                     _actionStates.RemoveAll(a => a.ActionStatus is ActionStatus.Finished or ActionStatus.Failed);
+                    _actions.Announce(order.Nodes, _actionStates);
+                    _actions.Trigger(order.Nodes[0]); // reached on acceptance
                     _wake.Set();
                     break;
                 case OrderOutcome.Updated:
                     _warnings.Clear();
+                    _actions.Forget(horizonActions, _actionStates); // the old horizon is gone
+                    _actions.Announce(order.Nodes.Skip(1), _actionStates); // the stitching node keeps its first actions
                     _wake.Set();
                     break;
                 case OrderOutcome.Rejected:
@@ -277,7 +288,7 @@ public sealed class Vda5050Vehicle : IDisposable
                         _wake.Set();
                         break;
                     case "cancelOrder":
-                        if (!_book.IsActive(false) || _book.Cancelled)
+                        if (!(_book.IsActive(false) || _actions.Busy) || _book.Cancelled)
                         {
                             state.ActionStatus = ActionStatus.Failed;
                             state.ResultDescription = "there is no order to cancel";
@@ -292,6 +303,7 @@ public sealed class Vda5050Vehicle : IDisposable
                         }
 
                         _book.Cancel();
+                        _actions.CancelAll();
                         _generation++;
                         toStop ??= StopTaskLocked();
                         FinishWhenStanding(state);
@@ -380,6 +392,8 @@ public sealed class Vda5050Vehicle : IDisposable
             while (true)
             {
                 EdgePlan? plan;
+                long? actionEnd;
+                bool changed;
                 lock (_lock)
                 {
                     if (_disposed)
@@ -388,12 +402,19 @@ public sealed class Vda5050Vehicle : IDisposable
                     }
 
                     _wake.Reset();
-                    plan = NextPlanLocked();
+                    changed = StepActionsLocked();
+                    plan = _actions.BlocksDriving ? null : NextPlanLocked(); // SOFT and HARD node actions hold the vehicle (§6.6.6)
+                    actionEnd = _actions.NextEnd;
+                }
+
+                if (changed)
+                {
+                    Raise();
                 }
 
                 if (plan is null)
                 {
-                    _pilot.Clock.Wait(_wake);
+                    _pilot.Clock.WaitUntil(actionEnd ?? long.MaxValue, _wake);
                     continue;
                 }
 
@@ -494,7 +515,8 @@ public sealed class Vda5050Vehicle : IDisposable
                 VehiclePose pose = CurrentPose();
                 if (Options.Capabilities.IsWithin(plan.To.NodePosition!, pose))
                 {
-                    _book.TraverseNext();
+                    _actions.Trigger(_book.TraverseNext()); // §6.10.2: the node's actions start when it is traversed
+                    StepActionsLocked();
                 }
                 else
                 {
@@ -545,6 +567,7 @@ public sealed class Vda5050Vehicle : IDisposable
                     _moving = moving;
                     changed = wasDriving != DrivingLocked;
                     changed |= CompleteStandstillActionsLocked();
+                    changed |= StepActionsLocked(); // NONE actions end while the vehicle drives
                 }
 
                 if (changed)
@@ -557,6 +580,25 @@ public sealed class Vda5050Vehicle : IDisposable
         {
             _monitorExited.Set();
         }
+    }
+
+    /// <summary>Ends the node actions that are due and starts those that may start. Under the lock.</summary>
+    private bool StepActionsLocked()
+    {
+        var errors = new List<Vda5050Error>();
+        bool changed = _actions.Step(_pilot.Clock.Timestamp, errors);
+        foreach (Vda5050Error e in errors)
+        {
+            e.ErrorReferences.Insert(0, new Reference("orderId", _book.OrderId));
+            AddWarning(e);
+        }
+
+        if (changed)
+        {
+            _wake.Set(); // the worker re-plans: a blocking action may have ended
+        }
+
+        return changed;
     }
 
     /// <summary>Whether the vehicle drives: a DriveTask runs, or the pose still moves (braking).</summary>
@@ -675,6 +717,7 @@ public sealed class Vda5050Vehicle : IDisposable
                 ? new AgvPosition { X = Units.ToMetres(p.X), Y = Units.ToMetres(p.Y), Theta = Units.NormalizeAngle(p.Heading), MapId = Options.Capabilities.MapId, PositionInitialized = true }
                 : new AgvPosition { MapId = Options.Capabilities.MapId, PositionInitialized = false },
             Velocity = new Velocity { Vx = _velocity.Vx, Vy = _velocity.Vy, Omega = _velocity.Omega },
+            Loads = _actions.Loads.Select(l => new Load { LoadId = l.LoadId, LoadType = l.LoadType, LoadPosition = l.LoadPosition, Weight = l.Weight }).ToList(),
             ActionStates = _actionStates.Select(a => new ActionState { ActionId = a.ActionId, ActionType = a.ActionType, ActionDescription = a.ActionDescription, ActionStatus = a.ActionStatus, ResultDescription = a.ResultDescription }).ToList(),
             BatteryState = Options.Battery(),
             OperatingMode = Options.OperatingMode,

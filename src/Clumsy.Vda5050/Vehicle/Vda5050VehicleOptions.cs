@@ -33,6 +33,9 @@ public sealed record Vda5050VehicleOptions
     /// <summary>The operating mode reported. Default AUTOMATIC.</summary>
     public OperatingMode OperatingMode { get; init; } = OperatingMode.Automatic;
 
+    /// <summary>How long a simulated <c>pick</c> or <c>drop</c> takes. Default 2 s; 0 – 10 min.</summary>
+    public TimeSpan LoadHandlingTime { get; init; } = TimeSpan.FromSeconds(2);
+
     /// <summary>Width of the vehicle for the factsheet, mm. Default 800 (the simulator's).</summary>
     public double Width { get; init; } = 800;
 
@@ -80,6 +83,20 @@ public sealed record Vda5050VehicleOptions
         }
 
         ArgumentNullException.ThrowIfNull(Capabilities, nameof(Capabilities));
+        if (LoadHandlingTime < TimeSpan.Zero || LoadHandlingTime > TimeSpan.FromMinutes(10))
+        {
+            throw new ArgumentException($"LoadHandlingTime must be between 0 and 10 min; it is {LoadHandlingTime}.", nameof(LoadHandlingTime));
+        }
+
+        if (Capabilities.NodeActionTypes.FirstOrDefault(t => !NodeActionRunner.Types.Contains(t)) is string unknownNode)
+        {
+            throw new ArgumentException($"Capabilities.NodeActionTypes lists {unknownNode}, which this vehicle does not perform; it performs {string.Join(", ", NodeActionRunner.Types)}.", nameof(Capabilities));
+        }
+
+        if (Capabilities.EdgeActionTypes.Count > 0)
+        {
+            throw new ArgumentException("Capabilities.EdgeActionTypes must be empty: this vehicle performs no edge actions yet.", nameof(Capabilities));
+        }
         ArgumentNullException.ThrowIfNull(Battery, nameof(Battery));
     }
 }
