@@ -652,7 +652,7 @@ public sealed class Vda5050Vehicle : IDisposable
             ErrorType = type,
             ErrorLevel = ErrorLevel.Fatal,
             ErrorDescription = description,
-            ErrorHint = "The vehicle stays where it is; check it, then acknowledge at the vehicle (ResetSafetyStop) or cancel the order.",
+            ErrorHint = "The vehicle stays where it is. Check it, then acknowledge at the vehicle (ResetSafetyStop); cancelling the order does not clear this error.",
             ErrorReferences =
             [
                 new("orderId", _book.OrderId),
