@@ -718,8 +718,10 @@ public sealed partial class DriveTask
         bool zeroNow;
         lock (_lock)
         {
-            if (_reason == StopReason.Faulted)
+            if (_reason is StopReason.Faulted or StopReason.StopRequested or StopReason.DriveStop or StopReason.Watchdog)
             {
+                // A fault, or a stop from outside (a safety stop among them), keeps its reason: the
+                // exception becomes the DriveStoppedException's inner one, never the outcome.
                 _suppressed.Add(ex);
                 zeroNow = false;
             }
@@ -733,22 +735,27 @@ public sealed partial class DriveTask
             }
         }
 
-        DriveTaskTelemetry.Failure(_logger, Name, what, ex);
+        Exception? zeroFailure = null;
         if (zeroNow && _listener is not null)
         {
             try
             {
-                _listener.OnStopping(this, StopReason.Faulted);
+                _listener.OnStopping(this, StopReason.Faulted); // zero first, log after
             }
             catch (Exception again)
             {
+                zeroFailure = again;
                 lock (_lock)
                 {
                     _suppressed.Add(again);
                 }
-
-                DriveTaskTelemetry.Failure(_logger, Name, "the vehicle failed to zero its drives after " + what, again);
             }
+        }
+
+        DriveTaskTelemetry.Failure(_logger, Name, what, ex);
+        if (zeroFailure is not null)
+        {
+            DriveTaskTelemetry.Failure(_logger, Name, "the vehicle failed to zero its drives after " + what, zeroFailure);
         }
     }
 
