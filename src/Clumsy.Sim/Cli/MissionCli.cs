@@ -57,6 +57,7 @@ internal static class MissionCli
         root.Options.Add(virtualTime);
         root.Options.Add(seed);
         root.Options.Add(outDir);
+        root.Subcommands.Add(FleetCli.Create(output, error, cancellation));
         root.SetAction(parsed =>
         {
             var options = new MissionRunOptions

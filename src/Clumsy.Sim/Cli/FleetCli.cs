@@ -1,0 +1,135 @@
+using System.CommandLine;
+using System.CommandLine.Parsing;
+using System.Globalization;
+using System.Runtime.InteropServices;
+using Clumsy.Sim.Fleet;
+
+namespace Clumsy.Sim.Cli;
+
+/// <summary>
+/// <c>fleet</c>: simulated VDA 5050 vehicles on an MQTT broker until Ctrl-C or SIGTERM, then OFFLINE
+/// for every vehicle and exit 0. Options: <c>--broker-port N</c> (the embedded broker, default 1883),
+/// <c>--broker mqtt://[user:password@]HOST:PORT</c> (an external broker; <c>mqtts://</c> for TLS),
+/// <c>--vehicles N</c> (serials sim1…simN, default 3), <c>--serials a,b</c>, <c>--manufacturer</c>,
+/// <c>--interface</c>, <c>--protocol-version</c>, <c>--watchdog-ms</c>.
+/// </summary>
+internal static class FleetCli
+{
+    /// <summary>The <c>fleet</c> subcommand.</summary>
+    /// <param name="output">Where to say how to connect.</param>
+    /// <param name="error">Where start failures go.</param>
+    /// <param name="cancellation">Ctrl-C.</param>
+    /// <returns>The command.</returns>
+    public static Command Create(TextWriter output, TextWriter error, CancellationToken cancellation)
+    {
+        var brokerPort = new Option<int>("--broker-port") { Description = "Port of the embedded broker on 127.0.0.1. Default 1883.", HelpName = "N", DefaultValueFactory = _ => 1883 };
+        var broker = new Option<Uri?>("--broker") { Description = "An external broker instead: mqtt://[user:password@]HOST:PORT or mqtts://… (TLS).", HelpName = "URI", CustomParser = ParseBroker };
+        var vehicles = new Option<int>("--vehicles") { Description = "How many vehicles (serials sim1…simN). Default 3.", HelpName = "N", DefaultValueFactory = _ => 3 };
+        var serials = new Option<string?>("--serials") { Description = "The serial numbers, comma-separated, instead of --vehicles.", HelpName = "A,B" };
+        var manufacturer = new Option<string>("--manufacturer") { Description = "Manufacturer in topics and headers. Default Clumsy.", DefaultValueFactory = _ => "Clumsy" };
+        var interfaceName = new Option<string>("--interface") { Description = "The first topic level. Default uagv.", DefaultValueFactory = _ => "uagv" };
+        var protocol = new Option<string>("--protocol-version") { Description = "Protocol version in headers: 2.1.0 (default) or 2.0.0.", DefaultValueFactory = _ => "2.1.0" };
+        protocol.AcceptOnlyFromAmong("2.1.0", "2.0.0");
+        var watchdog = new Option<int?>("--watchdog-ms") { Description = "The vehicles' watchdog timeout, ms (1 – 60000). Default: DriveTaskTimeout of the configuration.", HelpName = "MS" };
+        watchdog.Validators.Add(r =>
+        {
+            if (r.GetValueOrDefault<int?>() is int ms && ms is < 1 or > 60_000)
+            {
+                r.AddError("--watchdog-ms must be between 1 and 60000.");
+            }
+        });
+        var command = new Command("fleet", "Runs simulated VDA 5050 vehicles on an MQTT broker (the embedded one unless --broker) until Ctrl-C or SIGTERM; then publishes OFFLINE for every vehicle and exits 0.");
+        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog })
+        {
+            command.Options.Add(o);
+        }
+
+        command.SetAction(parsed =>
+        {
+            int n = parsed.GetValue(vehicles);
+            string? list = parsed.GetValue(serials);
+            IReadOnlyList<string> names = list is not null
+                ? list.Split(',', StringSplitOptions.RemoveEmptyEntries | StringSplitOptions.TrimEntries)
+                : Enumerable.Range(1, Math.Max(n, 0)).Select(i => string.Create(CultureInfo.InvariantCulture, $"sim{i}")).ToList();
+            if (names.Count == 0)
+            {
+                error.WriteLine("fleet: no vehicles (--vehicles must be at least 1, or give --serials).");
+                return MissionCli.UsageError;
+            }
+
+            var options = new FleetOptions
+            {
+                Serials = names,
+                Manufacturer = parsed.GetValue(manufacturer)!,
+                InterfaceName = parsed.GetValue(interfaceName)!,
+                ProtocolVersion = parsed.GetValue(protocol)!,
+                Broker = parsed.GetValue(broker),
+                BrokerPort = parsed.GetValue(brokerPort),
+                WatchdogTimeout = parsed.GetValue(watchdog) is int ms ? TimeSpan.FromMilliseconds(ms) : null,
+            };
+            return Run(options, output, error, cancellation);
+        });
+        return command;
+    }
+
+    private static int Run(FleetOptions options, TextWriter output, TextWriter error, CancellationToken cancellation)
+    {
+        using var stop = CancellationTokenSource.CreateLinkedTokenSource(cancellation);
+        using PosixSignalRegistration term = PosixSignalRegistration.Create(PosixSignal.SIGTERM, ctx =>
+        {
+            ctx.Cancel = true; // shut down in order: OFFLINE first
+            stop.Cancel();
+        });
+        FleetHost host;
+        try
+        {
+            host = FleetHost.StartAsync(options, stop.Token).GetAwaiter().GetResult();
+        }
+        catch (Exception ex) when (ex is not OperationCanceledException)
+        {
+            error.WriteLine($"fleet: could not start: {ex.Message}");
+            return 1;
+        }
+
+        try
+        {
+            // The broker's address only: credentials are never printed.
+            string where = $"{host.Host}:{host.Port}";
+            output.WriteLine($"{options.Serials.Count} vehicles on the broker at {where} ({(options.Broker is null ? "embedded" : "external")}); Ctrl-C stops them.");
+            foreach (TopicPair line in host.Clients.Select(c => new TopicPair(c.Topic("order"), c.Topic("state"))))
+            {
+                output.WriteLine($"  orders to {line.Order}, state on {line.State}");
+            }
+
+            output.WriteLine($"  e.g. mosquitto_sub -h {host.Host} -p {host.Port} -t '{options.InterfaceName}/v2/{options.Manufacturer}/+/state'");
+            output.Flush();
+            stop.Token.WaitHandle.WaitOne();
+        }
+        finally
+        {
+            host.DisposeAsync().AsTask().GetAwaiter().GetResult();
+            output.WriteLine("every vehicle OFFLINE; stopped.");
+        }
+
+        return 0;
+    }
+
+    private static Uri? ParseBroker(ArgumentResult result)
+    {
+        if (result.Tokens.Count == 0)
+        {
+            return null;
+        }
+
+        string text = result.Tokens[^1].Value;
+        if (Uri.TryCreate(text, UriKind.Absolute, out Uri? uri) && uri.Scheme is "mqtt" or "mqtts" && uri.Host.Length > 0)
+        {
+            return uri;
+        }
+
+        result.AddError("--broker must be mqtt://[user:password@]HOST:PORT or mqtts://…; the value given is not.");
+        return null;
+    }
+
+    private readonly record struct TopicPair(string Order, string State);
+}

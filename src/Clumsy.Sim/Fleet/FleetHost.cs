@@ -1,0 +1,158 @@
+using System.Net;
+using Clumsy.Vda5050;
+using ClumsyCore;
+using MQTTnet.Server;
+
+namespace Clumsy.Sim.Fleet;
+
+/// <summary>What the <c>fleet</c> command runs.</summary>
+/// <remarks><b>Threads.</b> Immutable; any thread.</remarks>
+internal sealed record FleetOptions
+{
+    /// <summary>The serial numbers, one vehicle each.</summary>
+    public IReadOnlyList<string> Serials { get; init; } = ["sim1", "sim2", "sim3"];
+
+    /// <summary>The manufacturer in topics and headers.</summary>
+    public string Manufacturer { get; init; } = "Clumsy";
+
+    /// <summary>The first topic level.</summary>
+    public string InterfaceName { get; init; } = "uagv";
+
+    /// <summary>The protocol version in headers.</summary>
+    public string ProtocolVersion { get; init; } = "2.1.0";
+
+    /// <summary>An external broker; null to start the embedded one.</summary>
+    public Uri? Broker { get; init; }
+
+    /// <summary>The embedded broker's port on 127.0.0.1.</summary>
+    public int BrokerPort { get; init; } = 1883;
+
+    /// <summary>The vehicles' watchdog timeout; null for the configuration's <c>DriveTaskTimeout</c>.</summary>
+    public TimeSpan? WatchdogTimeout { get; init; }
+
+    /// <summary>The map every vehicle is on.</summary>
+    public string MapId { get; init; } = "map";
+}
+
+/// <summary>
+/// A fleet of simulated VDA 5050 vehicles on one MQTT broker (the embedded MQTTnet broker on
+/// 127.0.0.1, or an external one): vehicle i starts at (0, 3·(i−1)) m heading +x, each with its
+/// own MQTT client and last will. Disposing publishes OFFLINE for every vehicle, then stops them.
+/// </summary>
+/// <remarks><b>Threads.</b> Start and dispose once each, from any thread.</remarks>
+internal sealed class FleetHost : IAsyncDisposable
+{
+    private readonly List<(SimulatedVehicle Sim, Vda5050Vehicle Vehicle, Vda5050MqttClient Mqtt)> _members = [];
+    private MqttServer? _server;
+
+    private FleetHost(FleetOptions options) => Options = options;
+
+    /// <summary>What runs.</summary>
+    public FleetOptions Options { get; }
+
+    /// <summary>The broker's host, as the vehicles reach it.</summary>
+    public string Host { get; private set; } = "127.0.0.1";
+
+    /// <summary>The broker's port.</summary>
+    public int Port { get; private set; }
+
+    /// <summary>The vehicles' MQTT clients.</summary>
+    public IReadOnlyList<Vda5050MqttClient> Clients => _members.Select(m => m.Mqtt).ToList();
+
+    /// <summary>Starts the broker (unless external) and the vehicles.</summary>
+    /// <param name="options">What to run.</param>
+    /// <param name="cancellationToken">Abandons the start.</param>
+    /// <returns>The running fleet.</returns>
+    public static async Task<FleetHost> StartAsync(FleetOptions options, CancellationToken cancellationToken)
+    {
+        var host = new FleetHost(options);
+        try
+        {
+            await host.StartCoreAsync(cancellationToken).ConfigureAwait(false);
+            return host;
+        }
+        catch
+        {
+            await host.DisposeAsync().ConfigureAwait(false);
+            throw;
+        }
+    }
+
+    /// <summary>Publishes OFFLINE for every vehicle, disconnects, stops the vehicles and the embedded broker.</summary>
+    /// <returns>When everything is stopped.</returns>
+    public async ValueTask DisposeAsync()
+    {
+        foreach ((SimulatedVehicle sim, Vda5050Vehicle vehicle, Vda5050MqttClient mqtt) in _members)
+        {
+            await mqtt.DisposeAsync().ConfigureAwait(false);
+            vehicle.Dispose();
+            sim.Dispose();
+        }
+
+        _members.Clear();
+        if (_server is not null)
+        {
+            await _server.StopAsync().ConfigureAwait(false);
+            _server.Dispose();
+            _server = null;
+        }
+    }
+
+    private async Task StartCoreAsync(CancellationToken ct)
+    {
+        string? user = null;
+        string? password = null;
+        bool tls = false;
+        if (Options.Broker is { } uri)
+        {
+            Host = uri.Host;
+            tls = uri.Scheme == "mqtts";
+            Port = uri.Port > 0 ? uri.Port : tls ? 8883 : 1883;
+            if (uri.UserInfo.Length > 0)
+            {
+                string[] parts = uri.UserInfo.Split(':', 2);
+                user = Uri.UnescapeDataString(parts[0]);
+                password = parts.Length > 1 ? Uri.UnescapeDataString(parts[1]) : null;
+            }
+        }
+        else
+        {
+            Port = Options.BrokerPort;
+            _server = new MqttServerFactory().CreateMqttServer(new MqttServerOptionsBuilder()
+                .WithDefaultEndpoint()
+                .WithDefaultEndpointBoundIPAddress(IPAddress.Loopback)
+                .WithDefaultEndpointPort(Port)
+                .Build());
+            await _server.StartAsync().ConfigureAwait(false);
+        }
+
+        for (int i = 0; i < Options.Serials.Count; i++)
+        {
+            string serial = Options.Serials[i];
+            var sim = new SimulatedVehicle(serial, DriveClock.RealTime, new SimulatedVehicleOptions { StartX = 0, StartY = 3000 * i, StartHeading = 0, Seed = i });
+            if (Options.WatchdogTimeout is { } timeout)
+            {
+                sim.Timeout = timeout;
+            }
+
+            var vehicle = new Vda5050Vehicle(sim, new Vda5050VehicleOptions
+            {
+                Manufacturer = Options.Manufacturer,
+                SerialNumber = serial,
+                Capabilities = new VehicleCapabilities { MapId = Options.MapId },
+            });
+            var mqtt = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions
+            {
+                Host = Host,
+                Port = Port,
+                UseTls = tls,
+                Username = user,
+                Password = password,
+                InterfaceName = Options.InterfaceName,
+                ProtocolVersion = Options.ProtocolVersion,
+            });
+            _members.Add((sim, vehicle, mqtt));
+            await mqtt.StartAsync(ct).ConfigureAwait(false);
+        }
+    }
+}

@@ -1,0 +1,67 @@
+using System.Text.Json.Nodes;
+using Clumsy.Sim.Cli;
+
+namespace Clumsy.Vda5050.Tests;
+
+/// <summary>The simulator's <c>fleet</c> command: an embedded broker and simulated vehicles until cancelled.</summary>
+public sealed class FleetCommandTests
+{
+    [Fact]
+    public async Task Fleet_StartsVehiclesOnTheEmbeddedBroker_DrivesAnOrder_AndLeavesEveryVehicleOfflineOnStop()
+    {
+        int port = TestBroker.FreePort();
+        using var stop = new CancellationTokenSource();
+        var output = new StringWriter();
+        var error = new StringWriter();
+        // Real time on a loaded shared machine: the watchdog waits 5 s here (its stops are tested in virtual time).
+        Task<int> run = Task.Run(() => MissionCli.Run(["fleet", "--broker-port", port.ToString(System.Globalization.CultureInfo.InvariantCulture), "--vehicles", "2", "--watchdog-ms", "5000"], output, error, cancellation: stop.Token));
+
+        Observer? master = null;
+        for (int i = 0; master is null; i++)
+        {
+            try
+            {
+                master = await Observer.ConnectAsync(port, "uagv/v2/Clumsy/#");
+            }
+            catch (Exception) when (i < 100 && !run.IsCompleted)
+            {
+                await Task.Delay(100);
+            }
+        }
+
+        await using (master)
+        {
+            await master.WaitFor(s => s.Topic == "uagv/v2/Clumsy/sim1/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "ONLINE");
+            await master.WaitFor(s => s.Topic == "uagv/v2/Clumsy/sim2/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "ONLINE");
+
+            // sim2 starts at (0, 3) m heading +x, on map "map".
+            Order order = Orders.Line("o1", 0, (0, 3), (1, 3));
+            foreach (Node n in order.Nodes)
+            {
+                n.NodePosition!.MapId = "map";
+            }
+
+            await master.PublishAsync("uagv/v2/Clumsy/sim2/order", Vda5050Json.Serialize(new HeaderStamper("Master", "mc").Stamp(order, "order")));
+            await master.WaitFor(s => s.Topic == "uagv/v2/Clumsy/sim2/state" && (string?)JsonNode.Parse(s.Payload)!["lastNodeId"] == "n1" && !(bool)JsonNode.Parse(s.Payload)!["driving"]!, 30);
+
+            await stop.CancelAsync();
+            Assert.Equal(0, await run.WaitAsync(TimeSpan.FromSeconds(30)));
+            Assert.Contains(master.Seen, s => s.Topic == "uagv/v2/Clumsy/sim1/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "OFFLINE");
+            Assert.Contains(master.Seen, s => s.Topic == "uagv/v2/Clumsy/sim2/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "OFFLINE");
+            Assert.DoesNotContain(master.Seen, s => s.Payload.Contains("CONNECTIONBROKEN", StringComparison.Ordinal));
+        }
+
+        Assert.Contains("2 vehicles on the broker at 127.0.0.1:", output.ToString(), StringComparison.Ordinal);
+        Assert.Equal("", error.ToString());
+    }
+
+    [Fact]
+    public void Fleet_RefusesABrokerThatIsNotAnMqttUri_WithoutPrintingIt()
+    {
+        var output = new StringWriter();
+        var error = new StringWriter();
+        Assert.Equal(MissionCli.UsageError, MissionCli.Run(["fleet", "--broker", "http://user:secret@host:1883"], output, error));
+        Assert.Contains("--broker must be", error.ToString(), StringComparison.Ordinal);
+        Assert.DoesNotContain("secret", error.ToString() + output.ToString(), StringComparison.Ordinal);
+    }
+}
