@@ -4,7 +4,7 @@ using Clumsy.Sim.Cli;
 namespace Clumsy.Vda5050.Tests;
 
 /// <summary>The simulator's <c>fleet</c> command: an embedded broker and simulated vehicles until cancelled.</summary>
-public sealed class FleetCommandTests
+public sealed class FleetCommandTests(Xunit.Abstractions.ITestOutputHelper log)
 {
     [Fact]
     public async Task Fleet_StartsVehiclesOnTheEmbeddedBroker_DrivesAnOrder_AndLeavesEveryVehicleOfflineOnStop()
@@ -16,6 +16,21 @@ public sealed class FleetCommandTests
         // Real time on a loaded shared machine: the watchdog waits 5 s here (its stops are tested in virtual time).
         Task<int> run = Task.Run(() => MissionCli.Run(["fleet", "--broker-port", port.ToString(System.Globalization.CultureInfo.InvariantCulture), "--vehicles", "2", "--watchdog-ms", "5000"], output, error, cancellation: stop.Token));
 
+        try
+        {
+            await DriveThroughTheFleet(port, stop, run);
+        }
+        finally
+        {
+            log.WriteLine($"stdout:\n{output}\nstderr:\n{error}");
+        }
+
+        Assert.Contains("2 vehicles on the broker at 127.0.0.1:", output.ToString(), StringComparison.Ordinal);
+        Assert.Equal("", error.ToString());
+    }
+
+    private static async Task DriveThroughTheFleet(int port, CancellationTokenSource stop, Task<int> run)
+    {
         Observer? master = null;
         for (int i = 0; master is null; i++)
         {
@@ -50,9 +65,6 @@ public sealed class FleetCommandTests
             Assert.Contains(master.Seen, s => s.Topic == "uagv/v2/Clumsy/sim2/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "OFFLINE");
             Assert.DoesNotContain(master.Seen, s => s.Payload.Contains("CONNECTIONBROKEN", StringComparison.Ordinal));
         }
-
-        Assert.Contains("2 vehicles on the broker at 127.0.0.1:", output.ToString(), StringComparison.Ordinal);
-        Assert.Equal("", error.ToString());
     }
 
     [Fact]

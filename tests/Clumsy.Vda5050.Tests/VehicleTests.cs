@@ -334,3 +334,46 @@ public sealed class VehicleSafetyTests
         Assert.Equal(["n1"], h.Now.NodeStates.Select(n => n.NodeId));
     }
 }
+
+/// <summary>The protective field on an edge: stop short of an obstacle, report it, drive on once clear.</summary>
+public sealed class ProtectiveFieldTests
+{
+    [Fact]
+    public void AnObstacleOnTheEdge_StopsTheVehicleShortOfIt_AsAFieldViolation_AndItDrivesOnOnceClear()
+    {
+        using var h = new VehicleHarness();
+        var box = new Obstacle("box", 4000, 0, 200);
+        h.Sim.AddObstacle(box);
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (6, 0)));
+        h.RunUntil(s => s.SafetyState.FieldViolation, 30);
+        State violated = h.Now;
+        Vda5050Error e = Assert.Single(violated.Errors);
+        Assert.Equal((ErrorTypes.FieldViolation, ErrorLevel.Warning, "e0"), (e.ErrorType, e.ErrorLevel, e.Ref("edgeId")));
+        h.RunUntil(s => !s.Driving, 5);
+        h.Run(5);
+        Assert.False(h.Sim.Collided);
+        Assert.InRange(h.Sim.TruePose.X, 1500, 3700 - 1300);   // front of the body (1300 mm ahead of the rear axle) short of the box
+        Assert.True(h.Now.SafetyState.FieldViolation);
+        Assert.Equal(["n1"], h.Now.NodeStates.Select(n => n.NodeId));
+
+        h.Sim.RemoveObstacle(box);
+        h.RunUntil(s => !s.SafetyState.FieldViolation, 5);
+        Assert.Empty(h.Now.Errors);
+        h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 30);
+        Assert.InRange(h.Sim.TruePose.X, 5980, 6020);
+        Assert.DoesNotContain(h.States, s => s.Errors.Any(x => x.ErrorLevel == ErrorLevel.Fatal));
+    }
+
+    [Fact]
+    public void CancelOrder_WhileWaitingForAClearWay_EndsTheWait()
+    {
+        using var h = new VehicleHarness();
+        h.Sim.AddObstacle(new Obstacle("box", 3000, 0, 200));
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (6, 0)));
+        h.RunUntil(s => s.SafetyState.FieldViolation && !s.Driving, 30);
+        h.Vehicle.ReceiveInstantActions(VehicleHarness.Instant(("c1", "cancelOrder")));
+        h.RunUntil(s => VehicleHarness.Status(s, "c1") == ActionStatus.Finished && !s.SafetyState.FieldViolation, 5);
+        Assert.Empty(h.Now.Errors);
+        Assert.Empty(h.Now.NodeStates);
+    }
+}

@@ -503,6 +503,9 @@ public static class ErrorTypes
     /// <summary>The vehicle ended an edge but is not within the end node's deviation (FATAL).</summary>
     public const string NodeNotReached = "nodeNotReached";
 
+    /// <summary>An obstacle in the protective field stopped the vehicle on an edge (WARNING while it lasts).</summary>
+    public const string FieldViolation = "fieldViolation";
+
     /// <summary>A node action that failed (a drop without a load).</summary>
     public const string ActionFailed = "actionFailed";
 

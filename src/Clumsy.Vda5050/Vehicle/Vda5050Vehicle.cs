@@ -27,6 +27,11 @@ namespace Clumsy.Vda5050;
 /// Nothing of the safety chain is lost: the watchdog, <c>DriveStop</c> and the zeroing belong to
 /// the DriveTask and the pilot, which are used exactly as the queue uses them; and like the queue
 /// after a safety stop, the vehicle halts on its own.</para>
+/// <para><b>Protective field.</b> Each edge's DriveTask has a <see cref="ProtectiveFieldCheck"/>
+/// (unless <see cref="Vda5050VehicleOptions.ProtectiveField"/> is off): an obstacle within the
+/// stopping distance stops the vehicle (drives zeroed by the engine); the state reports
+/// <c>safetyState.fieldViolation</c> and a <c>fieldViolation</c> WARNING while a
+/// <see cref="WaitForClearance"/> DriveTask waits for a clear way, then the same edge is driven on.</para>
 /// <para><b>Safety stops.</b> A DriveTask of an order ended by the watchdog, by
 /// <see cref="PilotBase.DriveStop"/>, by a fault of the movement, or by any stop the vehicle did not
 /// ask for, is reported as a FATAL <c>safetyStop</c> error, and so is an edge that ended outside its
@@ -73,6 +78,8 @@ public sealed class Vda5050Vehicle : IDisposable
 
     private DriveTask? _task;
     private bool _stopRequestedByUs;
+    private bool _clearing;
+    private Vda5050Error? _fieldViolation;
     private bool _pauseRequested;
     private bool _paused;
     private bool _halted;
@@ -444,10 +451,10 @@ public sealed class Vda5050Vehicle : IDisposable
 
     private void Drive(EdgePlan plan)
     {
-        DriveTask task;
+        IEnumerable<bool> movement;
         try
         {
-            IEnumerable<bool> movement = new SteeringLineFollowing
+            movement = new SteeringLineFollowing
             {
                 Pilot = _pilot,
                 srcX = plan.SrcX,
@@ -456,7 +463,6 @@ public sealed class Vda5050Vehicle : IDisposable
                 dstY = plan.DstY,
                 basespeed = plan.Speed,
             }.Follow();
-            task = DriveTask.WaitDriveTaskBegin(movement, new DriveTaskOptions { Name = $"{Options.SerialNumber} {plan.Edge.EdgeId}", Scheduler = Options.Scheduler });
         }
         catch (Exception e)
         {
@@ -469,43 +475,10 @@ public sealed class Vda5050Vehicle : IDisposable
             return;
         }
 
-        bool stopNow;
+        (StopReason reason, string detail, bool ours) = RunTask(movement, $"{Options.SerialNumber} {plan.Edge.EdgeId}", plan, clearance: false);
+        bool clear = false;
         lock (_lock)
         {
-            _task = task;
-            _stopRequestedByUs = false;
-            stopNow = _pauseRequested || _disposed || plan.Generation != _generation;
-            _stopRequestedByUs = stopNow;
-        }
-
-        if (stopNow)
-        {
-            task.Stop();
-        }
-
-        Raise();
-        StopReason reason = StopReason.Completed;
-        string detail = "";
-        try
-        {
-            task.Wait();
-        }
-        catch (DriveStoppedException e)
-        {
-            reason = e.Reason;
-            detail = e.Message;
-        }
-        catch (Exception e)
-        {
-            reason = StopReason.Faulted;
-            detail = $"{e.GetType().Name}: {e.Message}";
-        }
-
-        lock (_lock)
-        {
-            bool ours = _stopRequestedByUs;
-            _task = null;
-            _stopRequestedByUs = false;
             if (plan.Generation != _generation)
             {
                 // The order was cancelled or replaced while this edge was driven: its outcome no longer counts.
@@ -523,6 +496,18 @@ public sealed class Vda5050Vehicle : IDisposable
                     Fatal(ErrorTypes.NodeNotReached, plan, string.Create(CultureInfo.InvariantCulture, $"Edge {plan.Edge.EdgeId} ended with the vehicle at ({pose.X:0.###}, {pose.Y:0.###}) m, {pose.Theta:0.###} rad, outside the deviation of node {plan.To.NodeId}."));
                 }
             }
+            else if (reason == StopReason.ConditionFired)
+            {
+                // The protective field: a WARNING while it lasts (§6.10.5), and the edge is driven on once the way is clear.
+                _fieldViolation = new Vda5050Error
+                {
+                    ErrorType = ErrorTypes.FieldViolation,
+                    ErrorLevel = ErrorLevel.Warning,
+                    ErrorDescription = $"Obstacle in the protective field on edge {plan.Edge.EdgeId}: {detail}; the vehicle waits until the way is clear.",
+                    ErrorReferences = [new("orderId", _book.OrderId), new("edgeId", plan.Edge.EdgeId)],
+                };
+                clear = true;
+            }
             else if (!(reason == StopReason.StopRequested && ours))
             {
                 Fatal(ErrorTypes.SafetyStop, plan, $"The DriveTask of edge {plan.Edge.EdgeId} was stopped ({reason}): {detail}");
@@ -530,6 +515,90 @@ public sealed class Vda5050Vehicle : IDisposable
         }
 
         Raise();
+        if (!clear)
+        {
+            return;
+        }
+
+        IEnumerable<bool> wait = new WaitForClearance { Pilot = _pilot, distClear = Options.ClearDistance, holdTime = Options.ClearHoldTime.TotalMilliseconds }.Get();
+        (StopReason waited, string why, bool ourStop) = RunTask(wait, $"{Options.SerialNumber} {plan.Edge.EdgeId} clearance", plan, clearance: true);
+        lock (_lock)
+        {
+            _fieldViolation = null;
+            if (plan.Generation == _generation && waited != StopReason.Completed && !(waited == StopReason.StopRequested && ourStop))
+            {
+                Fatal(ErrorTypes.SafetyStop, plan, $"Waiting for a clear way on edge {plan.Edge.EdgeId} was stopped ({waited}): {why}");
+            }
+        }
+
+        Raise();
+    }
+
+    /// <summary>
+    /// Runs one DriveTask on the pilot (an edge, with the protective field unless switched off, or
+    /// the wait for a clear way) and waits for it without holding the lock. A pause, cancel or
+    /// dispose that came in meanwhile stops it at once.
+    /// </summary>
+    private (StopReason Reason, string Detail, bool Ours) RunTask(IEnumerable<bool> movement, string name, EdgePlan plan, bool clearance)
+    {
+        DriveTask task;
+        ProtectiveFieldCheck? field = null;
+        try
+        {
+            task = DriveTask.WaitDriveTaskBegin(movement, new DriveTaskOptions { Name = name, Scheduler = Options.Scheduler });
+            if (!clearance && Options.ProtectiveField)
+            {
+                field = new ProtectiveFieldCheck { Pilot = _pilot };
+                task.DoUntil(field.Get());
+            }
+        }
+        catch (Exception e)
+        {
+            return (StopReason.Faulted, $"{e.GetType().Name}: {e.Message}", false);
+        }
+
+        bool stopNow;
+        lock (_lock)
+        {
+            _task = task;
+            _clearing = clearance;
+            stopNow = _pauseRequested || _disposed || plan.Generation != _generation;
+            _stopRequestedByUs = stopNow;
+        }
+
+        if (stopNow)
+        {
+            task.Stop();
+        }
+
+        Raise();
+        StopReason reason;
+        string detail = "";
+        try
+        {
+            task.Wait();
+            reason = task.StopReason;
+            detail = field?.LastCause ?? "";
+        }
+        catch (DriveStoppedException e)
+        {
+            reason = e.Reason;
+            detail = e.Message;
+        }
+        catch (Exception e)
+        {
+            reason = StopReason.Faulted;
+            detail = $"{e.GetType().Name}: {e.Message}";
+        }
+
+        lock (_lock)
+        {
+            bool ours = _stopRequestedByUs;
+            _task = null;
+            _clearing = false;
+            _stopRequestedByUs = false;
+            return (reason, detail, ours);
+        }
     }
 
     private void MonitorMain()
@@ -602,7 +671,7 @@ public sealed class Vda5050Vehicle : IDisposable
     }
 
     /// <summary>Whether the vehicle drives: a DriveTask runs, or the pose still moves (braking).</summary>
-    private bool DrivingLocked => _task is not null || _moving;
+    private bool DrivingLocked => (_task is not null && !_clearing) || _moving;
 
     /// <summary>Finishes startPause/cancelOrder actions once the vehicle stands. Under the lock.</summary>
     private bool CompleteStandstillActionsLocked()
@@ -721,8 +790,8 @@ public sealed class Vda5050Vehicle : IDisposable
             ActionStates = _actionStates.Select(a => new ActionState { ActionId = a.ActionId, ActionType = a.ActionType, ActionDescription = a.ActionDescription, ActionStatus = a.ActionStatus, ResultDescription = a.ResultDescription }).ToList(),
             BatteryState = Options.Battery(),
             OperatingMode = Options.OperatingMode,
-            Errors = [.. _fatal.Select(Copy), .. _warnings.Select(Copy)],
-            SafetyState = new SafetyState { EStop = EStop.None, FieldViolation = false },
+            Errors = [.. _fatal.Select(Copy), .. (_fieldViolation is null ? [] : new[] { Copy(_fieldViolation) }), .. _warnings.Select(Copy)],
+            SafetyState = new SafetyState { EStop = EStop.None, FieldViolation = _fieldViolation is not null },
         };
     }
 

@@ -18,6 +18,19 @@ public sealed record Vda5050VehicleOptions
     /// <summary>Cruising speed on an edge, mm/s, unless the edge's <c>maxSpeed</c> is lower. Default 600; up to <see cref="SteeringLineFollowing.MaxBaseSpeed"/>.</summary>
     public double Speed { get; init; } = 600;
 
+    /// <summary>
+    /// Whether each edge runs with a <see cref="ProtectiveFieldCheck"/> (the stopping distance at the
+    /// current speed): an obstacle in it stops the vehicle, which reports <c>fieldViolation</c> and
+    /// drives the edge on once the way has been clear for <see cref="ClearHoldTime"/>. Default true.
+    /// </summary>
+    public bool ProtectiveField { get; init; } = true;
+
+    /// <summary>Beyond this the way counts as clear again after a field violation, mm. Default 1000.</summary>
+    public double ClearDistance { get; init; } = 1000;
+
+    /// <summary>How long the way must stay clear before the vehicle drives on. Default 1 s.</summary>
+    public TimeSpan ClearHoldTime { get; init; } = TimeSpan.FromSeconds(1);
+
     /// <summary>How often the pose is sampled for <c>velocity</c> and <c>driving</c>. Default 50 ms; 5 ms – 1 s.</summary>
     public TimeSpan MonitorInterval { get; init; } = TimeSpan.FromMilliseconds(50);
 
@@ -83,6 +96,11 @@ public sealed record Vda5050VehicleOptions
         }
 
         ArgumentNullException.ThrowIfNull(Capabilities, nameof(Capabilities));
+        if (!(ClearDistance > 0) || ClearHoldTime < TimeSpan.Zero || ClearHoldTime > TimeSpan.FromMinutes(10))
+        {
+            throw new ArgumentException("ClearDistance must be positive (mm) and ClearHoldTime between 0 and 10 min.", nameof(ClearDistance));
+        }
+
         if (LoadHandlingTime < TimeSpan.Zero || LoadHandlingTime > TimeSpan.FromMinutes(10))
         {
             throw new ArgumentException($"LoadHandlingTime must be between 0 and 10 min; it is {LoadHandlingTime}.", nameof(LoadHandlingTime));
