@@ -99,7 +99,14 @@ internal sealed class Observer : IAsyncDisposable
     {
         if (_client.IsConnected)
         {
-            await _client.DisconnectAsync();
+            try
+            {
+                await _client.DisconnectAsync();
+            }
+            catch (MQTTnet.Exceptions.MqttCommunicationException)
+            {
+                // the broker is gone already (the fleet command stops its embedded one)
+            }
         }
 
         _client.Dispose();
