@@ -1,0 +1,342 @@
+using System.Buffers;
+using MQTTnet;
+using MQTTnet.Protocol;
+
+namespace Clumsy.Vda5050;
+
+/// <summary>
+/// Connects one <see cref="Vda5050Vehicle"/> to an MQTT broker with its own MQTT client (and so
+/// its own last will): topics <c>interfaceName/majorVersion/manufacturer/serialNumber/topic</c>;
+/// subscribes <c>order</c> and <c>instantActions</c>; publishes <c>state</c> on every change
+/// (changes that come together are merged into one message) and at least every
+/// <see cref="Vda5050MqttOptions.StateInterval"/>, <c>visualization</c> every
+/// <see cref="Vda5050MqttOptions.VisualizationInterval"/>, <c>factsheet</c> retained, and
+/// <c>connection</c> with QoS 1, retained: ONLINE after connecting, OFFLINE before a clean
+/// disconnect, CONNECTIONBROKEN as the last will (§6.14). Other topics use QoS 0 (§6.2).
+/// </summary>
+/// <remarks>
+/// <para>Headers are stamped here (<see cref="HeaderStamper"/>): headerId counted per topic,
+/// timestamps in UTC that never go backwards, the configured protocol version.</para>
+/// <para>A lost broker is reconnected with backoff (<see cref="Vda5050MqttOptions.ReconnectDelayMin"/>
+/// doubling up to <see cref="Vda5050MqttOptions.ReconnectDelayMax"/>): the will is set again, ONLINE
+/// published again, the topics subscribed again. Not yet: TLS with a private CA.</para>
+/// <para><b>Threads.</b> <see cref="StartAsync"/> and <see cref="DisposeAsync"/> once each, from
+/// any thread. Messages are handed to the vehicle on MQTTnet's receive thread; publishing runs on
+/// one background task, so the vehicle's threads never wait for the network.</para>
+/// </remarks>
+public sealed class Vda5050MqttClient : IAsyncDisposable
+{
+    private readonly Vda5050Vehicle _vehicle;
+    private readonly IMqttClient _client;
+    private readonly HeaderStamper _stamper;
+    private readonly SemaphoreSlim _stateDirty = new(0, 1);
+    private readonly CancellationTokenSource _stop = new();
+    private Task _publisher = Task.CompletedTask;
+    private Task _visualizer = Task.CompletedTask;
+    private Task _reconnect = Task.CompletedTask;
+    private int _reconnecting;
+    private long _disconnects;
+    private int _started;
+    private int _disposed;
+    private long _publishFailures;
+
+    /// <summary>Creates the client; nothing is connected until <see cref="StartAsync"/>.</summary>
+    /// <param name="vehicle">The vehicle.</param>
+    /// <param name="options">The broker and topics.</param>
+    /// <exception cref="ArgumentException">An option is out of range.</exception>
+    public Vda5050MqttClient(Vda5050Vehicle vehicle, Vda5050MqttOptions options)
+    {
+        ArgumentNullException.ThrowIfNull(vehicle);
+        ArgumentNullException.ThrowIfNull(options);
+        options.ThrowIfInvalid();
+        _vehicle = vehicle;
+        Options = options;
+        _stamper = new HeaderStamper(vehicle.Options.Manufacturer, vehicle.Options.SerialNumber, options.ProtocolVersion);
+        _client = new MqttClientFactory().CreateMqttClient();
+        _client.ApplicationMessageReceivedAsync += OnMessage;
+    }
+
+    /// <summary>The broker and topics.</summary>
+    public Vda5050MqttOptions Options { get; }
+
+    /// <summary>How many state or visualization messages could not be published.</summary>
+    public long PublishFailures => Interlocked.Read(ref _publishFailures);
+
+    /// <summary>How many times the connection to the broker was lost (and a reconnect begun).</summary>
+    public long Disconnects => Interlocked.Read(ref _disconnects);
+
+    /// <summary>Whether the MQTT client is connected now.</summary>
+    public bool IsConnected => _client.IsConnected;
+
+    /// <summary>The full topic of one of this vehicle's topics.</summary>
+    /// <param name="topic">The last level, e.g. <c>state</c>.</param>
+    /// <returns>e.g. <c>uagv/v2/Clumsy/sim1/state</c>.</returns>
+    public string Topic(string topic) =>
+        $"{Options.InterfaceName}/{Options.MajorVersion}/{_vehicle.Options.Manufacturer}/{_vehicle.Options.SerialNumber}/{topic}";
+
+    /// <summary>Connects (with the CONNECTIONBROKEN will), subscribes, publishes ONLINE and the factsheet, publishes the state, and starts publishing.</summary>
+    /// <param name="cancellationToken">Abandons the connection attempt.</param>
+    /// <returns>When connected and subscribed.</returns>
+    /// <exception cref="InvalidOperationException">Started before.</exception>
+    public async Task StartAsync(CancellationToken cancellationToken = default)
+    {
+        if (Interlocked.Exchange(ref _started, 1) != 0)
+        {
+            throw new InvalidOperationException("The MQTT client was started already.");
+        }
+
+        await ConnectOnceAsync(cancellationToken).ConfigureAwait(false);
+        _client.DisconnectedAsync += OnDisconnected;
+        _vehicle.StateChanged += OnStateChanged;
+        _vehicle.FactsheetRequested += OnFactsheetRequested;
+        _publisher = Task.Run(PublishStates, CancellationToken.None);
+        _visualizer = Task.Run(PublishVisualization, CancellationToken.None);
+    }
+
+    /// <summary>
+    /// One connection: ONLINE and the will are stamped together before connecting (ONLINE first),
+    /// so the connection topic's headerIds still count up when the broker sends the will later.
+    /// Then the subscriptions (a clean session has none; made first, so that a master that sees
+    /// ONLINE can send an order at once), ONLINE, the factsheet and a fresh state.
+    /// </summary>
+    private async Task ConnectOnceAsync(CancellationToken ct)
+    {
+        Connection online = _stamper.Stamp(new Connection { ConnectionState = ConnectionState.Online }, "connection");
+        Connection will = _stamper.Stamp(new Connection { ConnectionState = ConnectionState.ConnectionBroken }, "connection");
+        MqttClientOptionsBuilder b = new MqttClientOptionsBuilder()
+            .WithTcpServer(Options.Host, Options.Port)
+            .WithClientId(Options.ClientId ?? $"{_vehicle.Options.Manufacturer}-{_vehicle.Options.SerialNumber}")
+            .WithCleanSession(true)
+            .WithWillTopic(Topic("connection"))
+            .WithWillPayload(Vda5050Json.SerializeToUtf8(will))
+            .WithWillQualityOfServiceLevel(MqttQualityOfServiceLevel.AtLeastOnce)
+            .WithWillRetain(true);
+        if (Options.Username is not null)
+        {
+            b = b.WithCredentials(Options.Username, Options.Password);
+        }
+
+        if (Options.UseTls)
+        {
+            b = b.WithTlsOptions(o => o.UseTls());
+        }
+
+        await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
+        MqttClientSubscribeOptions subscribe = new MqttClientSubscribeOptionsBuilder()
+            .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.OrderTopic)).WithAtMostOnceQoS())
+            .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.InstantActionsTopic)).WithAtMostOnceQoS())
+            .Build();
+        await _client.SubscribeAsync(subscribe, ct).ConfigureAwait(false);
+        await PublishStamped("connection", online, MqttQualityOfServiceLevel.AtLeastOnce, retain: true, ct).ConfigureAwait(false);
+        await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, ct).ConfigureAwait(false);
+        OnStateChanged(this, null);
+    }
+
+    /// <summary>
+    /// The broker went away (not a disconnect of ours): reconnect with backoff until it is back
+    /// or the client is disposed. What the vehicle published meanwhile is not kept: after the
+    /// reconnect the current state goes out, so nothing old arrives out of order. The vehicle itself
+    /// goes on with its order and stops at its last released node, as always.
+    /// </summary>
+    private Task OnDisconnected(MqttClientDisconnectedEventArgs e)
+    {
+        if (Volatile.Read(ref _disposed) != 0 || Interlocked.Exchange(ref _reconnecting, 1) != 0)
+        {
+            return Task.CompletedTask;
+        }
+
+        Interlocked.Increment(ref _disconnects);
+        _reconnect = Task.Run(async () =>
+        {
+            CancellationToken ct = _stop.Token;
+            TimeSpan delay = Options.ReconnectDelayMin;
+            try
+            {
+                while (!ct.IsCancellationRequested && !_client.IsConnected)
+                {
+                    await Task.Delay(delay, ct).ConfigureAwait(false);
+                    try
+                    {
+                        await ConnectOnceAsync(ct).ConfigureAwait(false);
+                    }
+                    catch (OperationCanceledException) when (ct.IsCancellationRequested)
+                    {
+                        throw;
+                    }
+#pragma warning disable CA1031 // the broker is still away: try again later
+                    catch (Exception)
+#pragma warning restore CA1031
+                    {
+                        delay = TimeSpan.FromTicks(Math.Min(delay.Ticks * 2, Options.ReconnectDelayMax.Ticks));
+                    }
+                }
+            }
+            catch (OperationCanceledException) when (ct.IsCancellationRequested)
+            {
+            }
+            finally
+            {
+                Volatile.Write(ref _reconnecting, 0);
+            }
+        }, CancellationToken.None);
+        return Task.CompletedTask;
+    }
+
+    /// <summary>Publishes OFFLINE (retained) and disconnects cleanly, so the broker does not send the will.</summary>
+    /// <returns>When disconnected.</returns>
+    public async ValueTask DisposeAsync()
+    {
+        if (Interlocked.Exchange(ref _disposed, 1) != 0)
+        {
+            return;
+        }
+
+        _vehicle.StateChanged -= OnStateChanged;
+        _vehicle.FactsheetRequested -= OnFactsheetRequested;
+        _client.DisconnectedAsync -= OnDisconnected;
+        await _stop.CancelAsync().ConfigureAwait(false);
+        await Task.WhenAll(_publisher, _visualizer, _reconnect).ConfigureAwait(false);
+        if (_client.IsConnected)
+        {
+            using var timeout = new CancellationTokenSource(TimeSpan.FromSeconds(5));
+            await PublishConnection(ConnectionState.Offline, timeout.Token).ConfigureAwait(false);
+            await _client.DisconnectAsync(new MqttClientDisconnectOptionsBuilder().WithReason(MqttClientDisconnectOptionsReason.NormalDisconnection).Build(), timeout.Token).ConfigureAwait(false);
+        }
+
+        _client.Dispose();
+        _stop.Dispose();
+        _stateDirty.Dispose();
+    }
+
+    private Task PublishConnection(ConnectionState state, CancellationToken ct) =>
+        Publish("connection", new Connection { ConnectionState = state }, MqttQualityOfServiceLevel.AtLeastOnce, retain: true, ct);
+
+    private Task Publish(string topic, Vda5050Message message, MqttQualityOfServiceLevel qos, bool retain, CancellationToken ct) =>
+        PublishStamped(topic, _stamper.Stamp(message, topic), qos, retain, ct);
+
+    private async Task PublishStamped(string topic, Vda5050Message message, MqttQualityOfServiceLevel qos, bool retain, CancellationToken ct)
+    {
+        byte[] payload = Vda5050Json.SerializeToUtf8(message);
+        MqttApplicationMessage m = new MqttApplicationMessageBuilder()
+            .WithTopic(Topic(topic))
+            .WithPayload(payload)
+            .WithQualityOfServiceLevel(qos)
+            .WithRetainFlag(retain)
+            .Build();
+        await _client.PublishAsync(m, ct).ConfigureAwait(false);
+    }
+
+    /// <summary>Publishes from a background loop: a failure (the broker went away) is counted, and the loop goes on.</summary>
+    private async Task PublishInLoop(string topic, Vda5050Message message, CancellationToken ct)
+    {
+        try
+        {
+            await Publish(topic, message, MqttQualityOfServiceLevel.AtMostOnce, retain: false, ct).ConfigureAwait(false);
+        }
+        catch (OperationCanceledException) when (ct.IsCancellationRequested)
+        {
+            throw;
+        }
+#pragma warning disable CA1031 // any failure of the transport; the loop must survive it
+        catch (Exception)
+#pragma warning restore CA1031
+        {
+            Interlocked.Increment(ref _publishFailures);
+        }
+    }
+
+    private Task OnMessage(MqttApplicationMessageReceivedEventArgs e)
+    {
+        string topic = e.ApplicationMessage.Topic;
+        byte[] payload = e.ApplicationMessage.Payload.ToArray();
+        if (topic == Topic(Vda5050Json.OrderTopic))
+        {
+            _vehicle.ReceiveOrder(payload);
+        }
+        else if (topic == Topic(Vda5050Json.InstantActionsTopic))
+        {
+            _vehicle.ReceiveInstantActions(payload);
+        }
+
+        return Task.CompletedTask;
+    }
+
+    /// <summary>factsheetRequest: the factsheet goes out again (retained), off the receiving thread.</summary>
+    private void OnFactsheetRequested(object? sender, EventArgs e)
+    {
+        CancellationToken ct = _stop.Token;
+        _ = Task.Run(
+            async () =>
+            {
+                try
+                {
+                    await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, ct).ConfigureAwait(false);
+                }
+#pragma warning disable CA1031 // the broker went away: counted like every failed publish
+                catch (Exception)
+#pragma warning restore CA1031
+                {
+                    Interlocked.Increment(ref _publishFailures);
+                }
+            },
+            CancellationToken.None);
+    }
+
+    /// <summary>Called on the vehicle's threads: only marks the state dirty.</summary>
+    private void OnStateChanged(object? sender, StateChangedEventArgs? e)
+    {
+        try
+        {
+            _stateDirty.Release();
+        }
+        catch (SemaphoreFullException)
+        {
+            // already marked: the changes are merged into one state message
+        }
+        catch (ObjectDisposedException)
+        {
+            // disposing
+        }
+    }
+
+    /// <summary>Publishes the state when it changed, and at least every StateInterval.</summary>
+    private async Task PublishStates()
+    {
+        CancellationToken ct = _stop.Token;
+        try
+        {
+            await PublishInLoop("state", _vehicle.GetState(), ct).ConfigureAwait(false);
+            while (!ct.IsCancellationRequested)
+            {
+                await _stateDirty.WaitAsync(Options.StateInterval, ct).ConfigureAwait(false);
+                if (_client.IsConnected)
+                {
+                    await PublishInLoop("state", _vehicle.GetState(), ct).ConfigureAwait(false);
+                }
+            }
+        }
+        catch (OperationCanceledException) when (ct.IsCancellationRequested)
+        {
+        }
+    }
+
+    private async Task PublishVisualization()
+    {
+        CancellationToken ct = _stop.Token;
+        using var timer = new PeriodicTimer(Options.VisualizationInterval);
+        try
+        {
+            while (await timer.WaitForNextTickAsync(ct).ConfigureAwait(false))
+            {
+                if (_client.IsConnected)
+                {
+                    State s = _vehicle.GetState();
+                    await PublishInLoop("visualization", new Visualization { AgvPosition = s.AgvPosition, Velocity = s.Velocity }, ct).ConfigureAwait(false);
+                }
+            }
+        }
+        catch (OperationCanceledException) when (ct.IsCancellationRequested)
+        {
+        }
+    }
+}
