@@ -1,3 +1,4 @@
+using System.Collections.Concurrent;
 using System.Net;
 using Clumsy.Vda5050;
 using ClumsyCore;
@@ -39,10 +40,20 @@ internal sealed record FleetOptions
 /// 127.0.0.1, or an external one): vehicle i starts at (0, 3·(i−1)) m heading +x, each with its
 /// own MQTT client and last will. Disposing publishes OFFLINE for every vehicle, then stops them.
 /// </summary>
+/// <remarks>
+/// The embedded broker is stopped only after it has seen every vehicle disconnect: a vehicle's
+/// disconnect returns once its DISCONNECT is on the socket, and a broker stopped before it has
+/// read it closes the connection as a broken one and publishes the vehicle's will
+/// (CONNECTIONBROKEN, retained) after its OFFLINE.
+/// </remarks>
 /// <remarks><b>Threads.</b> Start and dispose once each, from any thread.</remarks>
 internal sealed class FleetHost : IAsyncDisposable
 {
+    /// <summary>How long disposing waits for the embedded broker to see one vehicle's disconnect.</summary>
+    private static readonly TimeSpan DisconnectSeenTimeout = TimeSpan.FromSeconds(5);
+
     private readonly List<(SimulatedVehicle Sim, Vda5050Vehicle Vehicle, Vda5050MqttClient Mqtt)> _members = [];
+    private readonly ConcurrentDictionary<string, TaskCompletionSource> _leaving = new(StringComparer.Ordinal);
     private MqttServer? _server;
 
     private FleetHost(FleetOptions options) => Options = options;
@@ -78,24 +89,70 @@ internal sealed class FleetHost : IAsyncDisposable
         }
     }
 
-    /// <summary>Publishes OFFLINE for every vehicle, disconnects, stops the vehicles and the embedded broker.</summary>
+    /// <summary>
+    /// Publishes OFFLINE for every vehicle, disconnects, stops the vehicles and, once it has seen
+    /// every vehicle go, the embedded broker.
+    /// </summary>
     /// <returns>When everything is stopped.</returns>
     public async ValueTask DisposeAsync()
     {
+        List<Task> seen = [];
         foreach ((SimulatedVehicle sim, Vda5050Vehicle vehicle, Vda5050MqttClient mqtt) in _members)
         {
+            var left = new TaskCompletionSource(TaskCreationOptions.RunContinuationsAsynchronously);
+            _leaving[mqtt.ClientId] = left;
             await mqtt.DisposeAsync().ConfigureAwait(false);
+            if (_server is not null)
+            {
+                seen.Add(DisconnectSeenAsync(_server, mqtt.ClientId, left.Task));
+            }
+
             vehicle.Dispose();
             sim.Dispose();
         }
 
         _members.Clear();
+        await Task.WhenAll(seen).ConfigureAwait(false);
         if (_server is not null)
         {
             await _server.StopAsync().ConfigureAwait(false);
             _server.Dispose();
             _server = null;
         }
+    }
+
+    /// <summary>
+    /// Waits until the embedded broker no longer has the client connected, i.e. it has read the
+    /// client's DISCONNECT and discarded its will (or the client was not connected at all), or
+    /// <see cref="DisconnectSeenTimeout"/> passed.
+    /// </summary>
+    private static async Task DisconnectSeenAsync(MqttServer server, string clientId, Task left)
+    {
+        IList<MqttClientStatus> clients = await server.GetClientsAsync().ConfigureAwait(false);
+        if (!clients.Any(c => c.Id == clientId))
+        {
+            return;
+        }
+
+        try
+        {
+            await left.WaitAsync(DisconnectSeenTimeout).ConfigureAwait(false);
+        }
+        catch (TimeoutException)
+        {
+            // the broker never saw it go: it is stopped anyway
+        }
+    }
+
+    /// <summary>The embedded broker removed a connection (after deciding whether to send its will).</summary>
+    private Task OnClientDisconnected(ClientDisconnectedEventArgs e)
+    {
+        if (_leaving.TryGetValue(e.ClientId, out TaskCompletionSource? left))
+        {
+            left.TrySetResult();
+        }
+
+        return Task.CompletedTask;
     }
 
     private async Task StartCoreAsync(CancellationToken ct)
@@ -123,6 +180,7 @@ internal sealed class FleetHost : IAsyncDisposable
                 .WithDefaultEndpointBoundIPAddress(IPAddress.Loopback)
                 .WithDefaultEndpointPort(Port)
                 .Build());
+            _server.ClientDisconnectedAsync += OnClientDisconnected;
             await _server.StartAsync().ConfigureAwait(false);
         }
 

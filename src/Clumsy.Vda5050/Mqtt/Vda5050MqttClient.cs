@@ -65,6 +65,9 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     /// <summary>How many times the connection to the broker was lost (and a reconnect begun).</summary>
     public long Disconnects => Interlocked.Read(ref _disconnects);
 
+    /// <summary>The MQTT client identifier this vehicle connects with: <see cref="Vda5050MqttOptions.ClientId"/>, or <c>manufacturer-serialNumber</c>.</summary>
+    public string ClientId => Options.ClientId ?? $"{_vehicle.Options.Manufacturer}-{_vehicle.Options.SerialNumber}";
+
     /// <summary>Whether the MQTT client is connected now.</summary>
     public bool IsConnected => _client.IsConnected;
 
@@ -105,7 +108,7 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         Connection will = _stamper.Stamp(new Connection { ConnectionState = ConnectionState.ConnectionBroken }, "connection");
         MqttClientOptionsBuilder b = new MqttClientOptionsBuilder()
             .WithTcpServer(Options.Host, Options.Port)
-            .WithClientId(Options.ClientId ?? $"{_vehicle.Options.Manufacturer}-{_vehicle.Options.SerialNumber}")
+            .WithClientId(ClientId)
             .WithCleanSession(true)
             .WithWillTopic(Topic("connection"))
             .WithWillPayload(Vda5050Json.SerializeToUtf8(will))
@@ -183,6 +186,12 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     }
 
     /// <summary>Publishes OFFLINE (retained) and disconnects cleanly, so the broker does not send the will.</summary>
+    /// <remarks>
+    /// When this returns, the DISCONNECT has been written to the socket, not necessarily read by
+    /// the broker: a broker that closes this connection before it reads the DISCONNECT (e.g. one
+    /// being stopped) takes the disconnect for a broken one and sends the will. Whoever stops
+    /// the broker waits until it has seen this client go (see the fleet host).
+    /// </remarks>
     /// <returns>When disconnected.</returns>
     public async ValueTask DisposeAsync()
     {
