@@ -41,12 +41,12 @@ internal sealed record FleetOptions
 /// own MQTT client and last will. Disposing publishes OFFLINE for every vehicle, then stops them.
 /// </summary>
 /// <remarks>
-/// The embedded broker is stopped only after it has seen every vehicle disconnect: a vehicle's
-/// disconnect returns once its DISCONNECT is on the socket, and a broker stopped before it has
-/// read it closes the connection as a broken one and publishes the vehicle's will
-/// (CONNECTIONBROKEN, retained) after its OFFLINE.
+/// <para>The embedded broker is stopped only after it has seen every vehicle disconnect: a
+/// vehicle's disconnect returns once its DISCONNECT is on the socket, and a broker stopped before
+/// it has read it closes the connection as a broken one and publishes the vehicle's will
+/// (CONNECTIONBROKEN, retained) after its OFFLINE.</para>
+/// <para><b>Threads.</b> Start and dispose once each, from any thread.</para>
 /// </remarks>
-/// <remarks><b>Threads.</b> Start and dispose once each, from any thread.</remarks>
 internal sealed class FleetHost : IAsyncDisposable
 {
     /// <summary>How long disposing waits for the embedded broker to see one vehicle's disconnect.</summary>
