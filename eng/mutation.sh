@@ -47,7 +47,7 @@ jq -r --arg folder "/src/ClumsyCore/${folder}/" --arg elapsed "$elapsed" '
     (n("Killed")) as $k | (n("Survived")) as $sv | (n("Timeout")) as $t | (n("NoCoverage")) as $nc
   | ($k + $t + $sv + $nc) as $valid
   | "killed \($k), survived \($sv), timeout \($t), no coverage \($nc), compile errors \(n("CompileError")), ignored \(n("Ignored"))",
-    "mutation score: " + (if $valid == 0 then "n/a" else ((($k + $t) * 1000 / $valid | round) / 10 | tostring) + " %" end)
+    "mutation score: " + (if $valid == 0 then "n/a" else ((($k + $t) * 10000 / $valid | round) / 100 | tostring) + " %" end)
       + " (\($k + $t) of \($valid)); \($elapsed) s"
 ' "$report" | sed "s|^|${folder}: |"
 echo "report: $out/reports/mutation-report.html"

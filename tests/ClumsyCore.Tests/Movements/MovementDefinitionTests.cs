@@ -132,4 +132,61 @@ public sealed class MovementDefinitionTests
 
         Assert.Throws<TimeoutException>(() => s.Next());
     }
+    /// <summary>A refused parameter's message gives the allowed range and its unit: what an operator needs to fix the mission.</summary>
+    [Theory]
+    [InlineData("ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms.")]
+    [InlineData("SteerTo.tolerance must be between 0.0001 and 0.5 rad.")]
+    [InlineData("SteerTo.timeout must be between 1 and 600000 ms.")]
+    [InlineData("WaitForClearance.distClear must be positive (mm).")]
+    [InlineData("WaitForClearance.staleAfter must be between 1 and 60000 ms.")]
+    [InlineData("WaitForClearance.timeout must be between 0 and 86400000 ms (0: no timeout).")]
+    [InlineData("SteeringLineFollowing.acceleration must be between 1 and 10000 mm/s²; it is -1.")]
+    [InlineData("SteeringLineFollowing.deceleration must be between 1 and 10000 mm/s²; it is -1.")]
+    [InlineData("SteeringLineFollowing.lookahead must be between 50 and 20000 mm; it is -1.")]
+    [InlineData("SteeringLineFollowing.goalTolerance must be between 0.1 and 500 mm; it is -1.")]
+    [InlineData("SteeringLineFollowing.creepSpeed must be between 1 and 1000 mm/s; it is -1.")]
+    [InlineData("SteeringLineFollowing.wheelbase must be between 100 and 20000 mm; it is -1.")]
+    [InlineData("SteeringLineFollowing.wheelbase (from the pilot) must be between 100 and 20000 mm; it is -1.")]
+    public void OutOfRange_TheMessageGivesTheRangeAndUnit(string expected)
+    {
+        using var vt = new VirtualTime();
+        using var pilot = new ScriptedPilot(vt.Clock);
+        string name = expected.Split(" must")[0].Split('.', 2)[1];
+        if (name == "wheelbase (from the pilot)")
+        {
+            pilot.WheelbaseValue = -1;
+        }
+
+        Func<object> make = expected.Split('.')[0] switch
+        {
+            "ObstacleCloseCheck" => () => new ObstacleCloseCheck { Pilot = pilot, distThres = 200, staleAfter = -1 }.Get(),
+            "SteerTo" => () => new SteerTo { Pilot = pilot, angle = 0, tolerance = name == "tolerance" ? -1 : 0.01, timeout = name == "timeout" ? -1 : 5000 }.Get(),
+            "WaitForClearance" => () => new WaitForClearance
+            {
+                Pilot = pilot,
+                distClear = name == "distClear" ? -1 : 400,
+                staleAfter = name == "staleAfter" ? -1 : 200,
+                timeout = name == "timeout" ? -1 : 0,
+            }.Get(),
+            _ => () => new SteeringLineFollowing
+            {
+                Pilot = pilot,
+                srcX = 0,
+                srcY = 0,
+                dstX = 5000,
+                dstY = 0,
+                basespeed = 600,
+                acceleration = name == "acceleration" ? -1 : 400,
+                deceleration = name == "deceleration" ? -1 : 400,
+                lookahead = name == "lookahead" ? -1 : 400,
+                goalTolerance = name == "goalTolerance" ? -1 : 1,
+                creepSpeed = name == "creepSpeed" ? -1 : 30,
+                wheelbase = name == "wheelbase" ? -1 : double.NaN,
+            }.Follow(),
+        };
+
+        var ex = Assert.Throws<ArgumentOutOfRangeException>(make);
+        Assert.Equal(name, ex.ParamName);
+        Assert.StartsWith(expected, ex.Message, StringComparison.Ordinal);
+    }
 }
