@@ -762,6 +762,33 @@ public sealed class ConfigurationTests : IDisposable
     }
 
     [Fact]
+    public void Parse_ExactlyOneMiB_Accepted_OneByteMore_Refused()
+    {
+        // Mutation testing: no test sat on the limit itself (a > made >= survived).
+        string json = """{"DriveTaskTimeout": 1000}""";
+        string atLimit = json + new string(' ', (1024 * 1024) - json.Length);
+        Assert.Equal(1000, Cfg.Parse(atLimit, "at the limit").DriveTaskTimeout);
+        var ex = Assert.Throws<ConfigurationException>(() => Cfg.Parse(atLimit + " ", "one byte over"));
+        AssertProblem(ex, "", "1048577 bytes", "limit of 1048576 bytes");
+    }
+
+    [Theory]
+    [InlineData("""{"DriveTaskInterval": 1}""", 1)]
+    [InlineData("""{"DriveTaskInterval": 1000, "DriveTaskTimeout": 60000}""", 1000)]
+    public void Parse_IntervalAtItsRangeEdges_Accepted(string json, int interval) =>
+        Assert.Equal(interval, Cfg.Parse(json, "edge").DriveTaskInterval);
+
+    [Theory]
+    [InlineData("""{"DriveTaskInterval": 0}""", "DriveTaskInterval")]
+    [InlineData("""{"DriveTaskInterval": 2147483648}""", "DriveTaskInterval")]
+    [InlineData("""{"DriveTaskInterval": -2147483649}""", "DriveTaskInterval")]
+    public void Parse_IntervalJustOutsideItsRangeOrAnInt_Refused(string json, string key)
+    {
+        var ex = Assert.Throws<ConfigurationException>(() => Cfg.Parse(json, "edge"));
+        Assert.Contains(ex.Problems, p => p.Key == key);
+    }
+
+    [Fact]
     public void Parse_LargerThanOneMiB_RefusedForSize()
     {
         var ex = Assert.Throws<ConfigurationException>(() => Cfg.Parse("{}" + new string(' ', 1024 * 1024), "big"));
