@@ -237,10 +237,10 @@ public sealed class SteeringPathFollowing : MovementDefinition
             double curvature = p.Curvature[previewHint] - (kh * Math.Sin(headingError + Math.Atan(e / t.Lookahead)));
             double steer = Math.Clamp(direction * Math.Atan(t.Wheelbase * curvature), -t.MaxSteer, t.MaxSteer);
 
+            // Ramp up by the acceleration, never above the profile at either end of this chord, never below creep once moving.
             double ramp = speed + (t.Acceleration * dt);
-            double profile = limit[i] + ((limit[Math.Min(i + 1, p.Count - 1)] - limit[i]) * 0.5);
-            speed = Math.Max(Math.Min(ramp, profile), creep);
-            speed = Math.Min(speed, ramp);
+            double profile = Math.Min(limit[i], limit[Math.Min(i + 1, p.Count - 1)]);
+            speed = Math.Min(ramp, Math.Max(profile, creep));
             if (dt == 0)
             {
                 speed = 0; // first cycle: set the wheel's angle before moving

@@ -207,7 +207,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// The timeout the watchdog applies now: the running task's (fixed when it started), or
     /// <see cref="Timeout"/> when no task runs.
     /// </summary>
-    public TimeSpan WatchedTimeout => DriveClock.ToTimeSpan(CurrentTimeoutNs());
+    public TimeSpan WatchedTimeout => DriveClock.ToTimeSpan(WatchedTimeoutNs);
 
     /// <summary>As <see cref="WatchedTimeout"/>, ns, without copying the writers (for the write path).</summary>
     internal long WatchedTimeoutNs
@@ -216,7 +216,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         {
             lock (GateLock)
             {
-                return _current is null ? DriveClock.ToNanoseconds(Timeout) : _taskTimeoutNs;
+                return TimeoutNsUnderGate();
             }
         }
     }
@@ -630,18 +630,19 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     {
         lock (GateLock)
         {
-            return (_current, _writers.ToArray(), _current is null ? DriveClock.ToNanoseconds(Timeout) : _taskTimeoutNs);
+            return (_current, _writers.ToArray(), TimeoutNsUnderGate());
         }
     }
 
     /// <summary>The timeout the watchdog applies now, ns.</summary>
-    private long CurrentTimeoutNs() => WatchedTimeoutNs;
+    /// <summary>The running task's timeout (fixed when it started), or <see cref="Timeout"/> with no task. Under <see cref="GateLock"/>.</summary>
+    private long TimeoutNsUnderGate() => _current is null ? DriveClock.ToNanoseconds(Timeout) : _taskTimeoutNs;
 
     /// <summary>Zeroes every writer, side by side; a failing or hanging writer does not keep the others from being zeroed.</summary>
     /// <exception cref="AggregateException">Writers that failed, after all were tried.</exception>
     private void ZeroAll()
     {
-        List<Exception>? failures = _lanes.ZeroAll(DriveClock.ToTimeSpan(CurrentTimeoutNs()));
+        List<Exception>? failures = _lanes.ZeroAll(WatchedTimeout);
         Interlocked.Increment(ref _zeroings);
         if (failures is not null)
         {
