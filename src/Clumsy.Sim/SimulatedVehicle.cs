@@ -6,8 +6,9 @@ namespace Clumsy.Sim;
 /// <summary>
 /// A simulated steering-wheel AGV plugged in as a pilot: one steered drive wheel at
 /// <see cref="SimulatedVehicleOptions.Wheelbase"/> in front of a fixed rear axle, with speed and
-/// steering limits and first-order lag, Gaussian localisation noise, round obstacles and a distance
-/// sensor looking along the direction of travel.
+/// steering limits and first-order lag, steering backlash and sideslip in curves; a localisation that
+/// reports late and at its own rate, with noise and jumps, fused with odometry; round obstacles and a
+/// distance sensor looking along the direction of travel.
 /// </summary>
 /// <remarks>
 /// <para><b>Model.</b> The state is the rear-axle centre (x, y), the heading θ, the actual
@@ -21,7 +22,13 @@ namespace Clumsy.Sim;
 /// the steering angle moves towards the clipped command with time constant
 /// <see cref="SimulatedVehicleOptions.SteeringLag"/>, at most
 /// <see cref="SimulatedVehicleOptions.MaxSteeringRate"/>; then the rear axle moves at
-/// <c>v·cos δ</c> along θ and θ turns at <c>v·sin δ / L</c> (midpoint rule).</para>
+/// <c>v·cos δ</c> along θ and θ turns at <c>v·sin δ / L</c> (midpoint rule). With
+/// <see cref="SimulatedVehicleOptions.SteeringBacklash"/> the δ of the kinematics is the wheel's, which
+/// stays within half the play of the steering motor's angle; with
+/// <see cref="SimulatedVehicleOptions.LateralSlip"/> the motion slips outwards by an angle proportional
+/// to the lateral acceleration <c>v·ω</c>. Beside the true state the step integrates the odometry: the
+/// same kinematics on what the encoders see (the motor's steering angle, the wheel speed off by
+/// <see cref="SimulatedVehicleOptions.OdometryError"/>, no slip).</para>
 /// <para><b>Time.</b> Physics is integrated lazily: whenever a reader is called or a command is
 /// about to change (<see cref="BeforeCommandChange"/>), the state is brought from the last
 /// integrated step up to <see cref="PilotBase.Clock"/>'s time in fixed
@@ -31,12 +38,21 @@ namespace Clumsy.Sim;
 /// it, so who reads when does not change the trajectory. A command written inside a step takes effect
 /// from that step's start (at most one step early). On a <see cref="VirtualClock"/> a run is therefore
 /// deterministic for a given <see cref="SimulatedVehicleOptions.Seed"/>.</para>
-/// <para><b>Sensors.</b> <see cref="ReadPose"/> adds seeded Gaussian noise (Box–Muller) to the true
-/// pose; <see cref="ReadObstacle"/> reports the distance from the front of the body (rear axle +
+/// <para><b>Localisation.</b> With <see cref="SimulatedVehicleOptions.LocalizationRate"/> 0,
+/// <see cref="ReadPose"/> is the true pose now plus seeded Gaussian noise (Box–Muller), a fresh draw at
+/// each reading. Otherwise the localisation takes a fix at every period (on a grid from the moment the
+/// vehicle was made): the true pose then, plus noise and its current jump offset, time-stamped with
+/// that instant, and reports it <see cref="SimulatedVehicleOptions.LocalizationLatency"/> later
+/// (<see cref="ReadLocalization"/>). Fixes are taken and reported as the physics passes their instants,
+/// so they too do not depend on who reads when. <see cref="ReadPose"/>, what the movements steer on, is
+/// then the odometry pose corrected by the reported fixes (<see cref="PoseEstimator"/>, fed with the
+/// odometry every 10 ms; see its remarks for how latency is undone), or with
+/// <see cref="SimulatedVehicleOptions.OdometryFusionGain"/> 0 the last fix as it is.</para>
+/// <para><b>Sensors.</b> <see cref="ReadObstacle"/> reports the distance from the front of the body (rear axle +
 /// wheelbase + front overhang; the rear of the body when reversing) to the nearest obstacle surface
 /// inside the corridor of the vehicle's width, or infinity when none is within range, and
 /// <c>Valid = false</c> while <see cref="SensorFailed"/> is set. <see cref="ReadSteeringAngle"/> is the
-/// true steering angle.</para>
+/// steering motor's angle (the wheel's, but for the backlash).</para>
 /// <para><b>Threads.</b> Every member is thread-safe (one private lock; the readers are called from
 /// the DriveTask's loop thread, its condition thread and the watchdog).</para>
 /// </remarks>
@@ -44,6 +60,12 @@ public sealed class SimulatedVehicle : PilotBase
 {
     /// <summary>Below this the steering angle snaps to its command, rad.</summary>
     private const double SteerSnap = 1e-9;
+
+    /// <summary>Standard gravity, mm/s².</summary>
+    private const double G = 9806.65;
+
+    /// <summary>How often the odometry is handed to the pose estimator, ns.</summary>
+    private const long OdometryPeriodNs = 10 * DriveClock.NanosecondsPerMillisecond;
 
     /// <summary>Guards the state, the obstacles and the noise generators.</summary>
     private readonly Lock _lock = new();
@@ -90,6 +112,9 @@ public sealed class SimulatedVehicle : PilotBase
     /// <summary>What <see cref="ReadPose"/> returned last. Under <see cref="_lock"/>.</summary>
     private Pose _lastPoseReading;
 
+    /// <summary>The localisation's fixes and jumps; null with <see cref="SimulatedVehicleOptions.LocalizationRate"/> 0.</summary>
+    private readonly Localization? _localization;
+
     /// <summary>Creates the vehicle at the options' start pose, standing still, and adds its drive "wheel".</summary>
     /// <param name="name">A name for logs and errors.</param>
     /// <param name="clock">The clock its DriveTasks, watchdog and physics run on.</param>
@@ -108,8 +133,14 @@ public sealed class SimulatedVehicle : PilotBase
         _steerBlend = Blend(_stepS, o.SteeringLag);
         _poseNoise = new Gaussian(o.Seed);
         _sensorNoise = new Gaussian(unchecked((o.Seed * 31) + 0x5EED));
-        _state = new State(o.StartX, o.StartY, o.StartHeading, 0, 0, 0);
+        _state = new State(o.StartX, o.StartY, o.StartHeading, 0, 0, 0, 0, o.StartX, o.StartY, o.StartHeading);
         _time = clock.Timestamp;
+        if (o.LocalizationRate > 0)
+        {
+            _localization = new Localization(o, _time, _poseNoise);
+            _localization.Start(_state);
+        }
+
         _wheel = AddDrive("wheel");
     }
 
@@ -234,18 +265,30 @@ public sealed class SimulatedVehicle : PilotBase
         {
             long now = Clock.Timestamp;
             (State s, double cmdV, double cmdA) = Current(now);
-            return new SimulatedVehicleState(now, s.X, s.Y, Wrap(s.Heading), s.V, s.Delta, s.Odometer, cmdV, cmdA);
+            return new SimulatedVehicleState(now, s.X, s.Y, Wrap(s.Heading), s.V, s.Wheel, s.Odometer, cmdV, cmdA);
         }
     }
 
-    /// <summary>The pose the localisation reports: the true pose plus Gaussian noise.</summary>
-    /// <returns>The measured pose, time-stamped now.</returns>
+    /// <summary>
+    /// The pose the movements steer on: with a localisation rate, the odometry pose corrected by the
+    /// fixes reported so far (or the last fix itself with fusion gain 0); without one, the true pose
+    /// plus Gaussian noise. See the remarks.
+    /// </summary>
+    /// <returns>The pose, time-stamped now (the last fix: when it was measured).</returns>
     public override Pose ReadPose()
     {
         lock (_lock)
         {
             long now = Clock.Timestamp;
             State s = Current(now).State;
+            if (_localization is not null)
+            {
+                _lastPoseReading = _localization.Estimator is PoseEstimator estimator
+                    ? estimator.Correct(new Pose(s.OX, s.OY, s.OH, now))
+                    : _localization.LastFix;
+                return _lastPoseReading;
+            }
+
             double x = s.X;
             double y = s.Y;
             double h = s.Heading;
@@ -262,6 +305,42 @@ public sealed class SimulatedVehicle : PilotBase
 
             _lastPoseReading = new Pose(x, y, Wrap(h), now);
             return _lastPoseReading;
+        }
+    }
+
+    /// <summary>
+    /// The last fix the localisation has reported: where the vehicle was (plus noise and jump offset)
+    /// when the fix was measured, time-stamped with that instant. Without a localisation rate, the
+    /// same as <see cref="ReadPose"/>.
+    /// </summary>
+    /// <returns>The fix.</returns>
+    public Pose ReadLocalization()
+    {
+        if (_localization is null)
+        {
+            return ReadPose();
+        }
+
+        lock (_lock)
+        {
+            AdvanceTo(Clock.Timestamp);
+            return _localization.LastFix;
+        }
+    }
+
+    /// <summary>
+    /// The odometry pose now: where the encoders say the vehicle is, integrated from the start pose
+    /// (they see the motor's steering angle and the wheel speed off by
+    /// <see cref="SimulatedVehicleOptions.OdometryError"/>, and no slip).
+    /// </summary>
+    /// <returns>The odometry pose, time-stamped now; the heading unwrapped.</returns>
+    public Pose ReadOdometry()
+    {
+        lock (_lock)
+        {
+            long now = Clock.Timestamp;
+            State s = Current(now).State;
+            return new Pose(s.OX, s.OY, s.OH, now);
         }
     }
 
@@ -294,9 +373,15 @@ public sealed class SimulatedVehicle : PilotBase
         }
     }
 
-    /// <summary>The true steering angle of the wheel.</summary>
+    /// <summary>The steering encoder: the angle of the steering motor (the wheel's but for the backlash).</summary>
     /// <returns>rad.</returns>
-    public override double ReadSteeringAngle() => Snapshot().SteeringAngle;
+    public override double ReadSteeringAngle()
+    {
+        lock (_lock)
+        {
+            return Current(Clock.Timestamp).State.Delta;
+        }
+    }
 
     /// <summary>The simulated wheelbase, <see cref="SimulatedVehicleOptions.Wheelbase"/>.</summary>
     public override double Wheelbase => Options.Wheelbase;
@@ -331,15 +416,17 @@ public sealed class SimulatedVehicle : PilotBase
 
         (double cmdV, double cmdA) = _wheel.Read();
         long steps = (now - _time) / _stepNs;
-        if (AtRest(_state, cmdV, cmdA))
-        {
-            _time += steps * _stepNs;
-            return;
-        }
-
         bool watch = _obstacles.Count > 0;
         for (long i = 0; i < steps; i++)
         {
+            if (AtRest(_state, cmdV, cmdA))
+            {
+                long end = _time + ((steps - i) * _stepNs);
+                _localization?.Rest(_state, _time, end);
+                _time = end;
+                return;
+            }
+
             _state = Step(_state, cmdV, cmdA, _stepS, _speedBlend, _steerBlend);
             _time += _stepNs;
             if (watch)
@@ -347,11 +434,7 @@ public sealed class SimulatedVehicle : PilotBase
                 CheckClearance(_state);
             }
 
-            if (AtRest(_state, cmdV, cmdA))
-            {
-                _time += (steps - i - 1) * _stepNs;
-                return;
-            }
+            _localization?.Moved(_state, _time);
         }
     }
 
@@ -395,7 +478,7 @@ public sealed class SimulatedVehicle : PilotBase
             nv = 0; // a reversal stops first
         }
 
-        // Steering angle: first-order lag, then the rate limit and the end stops.
+        // Steering motor: first-order lag, then the rate limit and the end stops.
         double targetA = Math.Clamp(cmdA, -o.MaxSteeringAngle, o.MaxSteeringAngle);
         double d = s.Delta;
         double dd = Math.Clamp((targetA - d) * steerBlend, -o.MaxSteeringRate * h, o.MaxSteeringRate * h);
@@ -405,19 +488,37 @@ public sealed class SimulatedVehicle : PilotBase
             nd = targetA;
         }
 
-        // Kinematics of the rear-axle centre, midpoint rule.
+        // The wheel follows the motor only when the play is taken up.
+        double play = 0.5 * o.SteeringBacklash;
+        double nw = Math.Clamp(s.Wheel, nd - play, nd + play);
+
+        // Kinematics of the rear-axle centre, midpoint rule; sideslip outwards in proportion to v·ω.
         double vm = 0.5 * (v + nv);
-        double dm = 0.5 * (d + nd);
+        double dm = 0.5 * (s.Wheel + nw);
         double vr = vm * Math.Cos(dm);
         double w = vm * Math.Sin(dm) / o.Wheelbase;
         double hm = s.Heading + (0.5 * w * h);
+        double slip = -o.LateralSlip * (vr * w / G) * Math.Abs(vr);
+        double cos = Math.Cos(hm);
+        double sin = Math.Sin(hm);
+
+        // Odometry: the same kinematics on what the encoders see.
+        double vo = vm * (1 + o.OdometryError);
+        double dmo = 0.5 * (d + nd);
+        double vro = vo * Math.Cos(dmo);
+        double wo = vo * Math.Sin(dmo) / o.Wheelbase;
+        double hmo = s.OH + (0.5 * wo * h);
         return new State(
-            s.X + (vr * h * Math.Cos(hm)),
-            s.Y + (vr * h * Math.Sin(hm)),
+            s.X + (((vr * cos) - (slip * sin)) * h),
+            s.Y + (((vr * sin) + (slip * cos)) * h),
             s.Heading + (w * h),
             nv,
             nd,
-            s.Odometer + (Math.Abs(vr) * h));
+            nw,
+            s.Odometer + (Math.Sqrt((vr * vr) + (slip * slip)) * h),
+            s.OX + (vro * h * Math.Cos(hmo)),
+            s.OY + (vro * h * Math.Sin(hmo)),
+            s.OH + (wo * h));
     }
 
     /// <summary>Updates the least clearance and the collision flag for state <paramref name="s"/>. Under the lock.</summary>
@@ -492,8 +593,168 @@ public sealed class SimulatedVehicle : PilotBase
         return best;
     }
 
-    /// <summary>The integrated state: rear-axle centre, heading (unwrapped), wheel speed, steering angle, odometer.</summary>
-    private readonly record struct State(double X, double Y, double Heading, double V, double Delta, double Odometer);
+    /// <summary>
+    /// The integrated state: rear-axle centre, heading (unwrapped), wheel speed, the steering motor's
+    /// angle and the wheel's, odometer; and the odometry pose (what the encoders integrate).
+    /// </summary>
+    private readonly record struct State(
+        double X, double Y, double Heading, double V, double Delta, double Wheel, double Odometer, double OX, double OY, double OH);
+
+    /// <summary>
+    /// The localisation: takes a fix at each period, reports it after the latency, jumps now and then,
+    /// and feeds the pose estimator. Called under the vehicle's lock, as the physics passes each instant.
+    /// </summary>
+    private sealed class Localization
+    {
+        private readonly SimulatedVehicleOptions _o;
+        private readonly long _origin;
+        private readonly long _periodNs;
+        private readonly long _latencyNs;
+        private readonly Gaussian _noise;
+#pragma warning disable CA5394 // Simulation, not security: a seeded generator is the point.
+        private readonly Random _jumps;
+#pragma warning restore CA5394
+
+        /// <summary>Fixes measured and not yet reported, oldest first (a ring).</summary>
+        private readonly (Pose Fix, long Report)[] _pending;
+        private int _head;
+        private int _pendingCount;
+        private long _k;
+        private long _nextOdometry;
+        private double _offsetX;
+        private double _offsetY;
+
+        public Localization(SimulatedVehicleOptions o, long origin, Gaussian noise)
+        {
+            _o = o;
+            _origin = origin;
+            _periodNs = Math.Max(1, (long)Math.Round(1e9 / o.LocalizationRate));
+            _latencyNs = (long)Math.Round(o.LocalizationLatency * DriveClock.NanosecondsPerMillisecond);
+            _noise = noise;
+#pragma warning disable CA5394
+            _jumps = new Random(unchecked((o.Seed * 17) + 0x10CA1));
+#pragma warning restore CA5394
+            _pending = new (Pose, long)[(int)((_latencyNs / _periodNs) + 2)];
+
+            // The first fix measured after the vehicle was made (with a latency longer than a period,
+            // the fixes due before it would have been measured before it existed).
+            _k = Math.Max(1, (_latencyNs + _periodNs - 1) / _periodNs);
+            Estimator = o.OdometryFusionGain > 0 ? new PoseEstimator(o.OdometryFusionGain) : null;
+            _nextOdometry = origin;
+        }
+
+        /// <summary>The pose estimator, null with fusion gain 0.</summary>
+        public PoseEstimator? Estimator { get; }
+
+        /// <summary>The last fix reported.</summary>
+        public Pose LastFix { get; private set; }
+
+        /// <summary>The localisation is initialised at the start pose, exactly.</summary>
+        public void Start(in State s)
+        {
+            LastFix = new Pose(s.X, s.Y, Wrap(s.Heading), _origin);
+            Estimator?.AddOdometry(new Pose(s.OX, s.OY, s.OH, _origin));
+            Estimator?.AddFix(LastFix);
+            _nextOdometry = _origin + OdometryPeriodNs;
+        }
+
+        /// <summary>The physics has stepped to state <paramref name="s"/> at <paramref name="time"/>.</summary>
+        public void Moved(in State s, long time)
+        {
+            if (time >= _nextOdometry)
+            {
+                Estimator?.AddOdometry(new Pose(s.OX, s.OY, s.OH, time));
+                _nextOdometry = time - ((time - _origin) % OdometryPeriodNs) + OdometryPeriodNs;
+            }
+
+            while (NextMeasure <= time)
+            {
+                Measure(s, time);
+            }
+
+            ReportUpTo(time);
+        }
+
+        /// <summary>The vehicle stands still in state <paramref name="s"/> from <paramref name="from"/> to <paramref name="to"/>.</summary>
+        public void Rest(in State s, long from, long to)
+        {
+            // The pose does not change: one odometry sample at either end pins it for interpolation.
+            Estimator?.AddOdometry(new Pose(s.OX, s.OY, s.OH, from));
+            while (true)
+            {
+                long measure = NextMeasure;
+                long report = _pendingCount > 0 ? _pending[_head].Report : long.MaxValue;
+                if (Math.Min(measure, report) > to)
+                {
+                    break;
+                }
+
+                if (measure <= report)
+                {
+                    Measure(s, Math.Max(measure, from));
+                }
+                else
+                {
+                    ReportUpTo(report);
+                }
+            }
+
+            Estimator?.AddOdometry(new Pose(s.OX, s.OY, s.OH, to));
+            _nextOdometry = to - ((to - _origin) % OdometryPeriodNs) + OdometryPeriodNs;
+        }
+
+        private long NextMeasure => _origin + (_k * _periodNs) - _latencyNs;
+
+        /// <summary>Takes fix k from state <paramref name="s"/>, which is the true state at <paramref name="at"/>.</summary>
+        private void Measure(in State s, long at)
+        {
+#pragma warning disable CA5394
+            if (_o.LocalizationJumpProbability > 0 && _jumps.NextDouble() < _o.LocalizationJumpProbability)
+            {
+                double a = 2 * Math.PI * _jumps.NextDouble();
+                _offsetX = _o.LocalizationJump * Math.Cos(a);
+                _offsetY = _o.LocalizationJump * Math.Sin(a);
+            }
+#pragma warning restore CA5394
+
+            double x = s.X + _offsetX;
+            double y = s.Y + _offsetY;
+            double h = s.Heading;
+            if (_o.PoseNoise > 0)
+            {
+                x += _o.PoseNoise * _noise.Next();
+                y += _o.PoseNoise * _noise.Next();
+            }
+
+            if (_o.HeadingNoise > 0)
+            {
+                h += _o.HeadingNoise * _noise.Next();
+            }
+
+            long report = _origin + (_k * _periodNs);
+            if (_pendingCount == _pending.Length)
+            {
+                _head = (_head + 1) % _pending.Length; // cannot happen with the ring's size; drop the oldest
+                _pendingCount--;
+            }
+
+            _pending[(_head + _pendingCount) % _pending.Length] = (new Pose(x, y, Wrap(h), at), report);
+            _pendingCount++;
+            _k++;
+        }
+
+        /// <summary>Reports every fix due by <paramref name="time"/>.</summary>
+        private void ReportUpTo(long time)
+        {
+            while (_pendingCount > 0 && _pending[_head].Report <= time)
+            {
+                LastFix = _pending[_head].Fix;
+                Estimator?.AddFix(LastFix);
+                _head = (_head + 1) % _pending.Length;
+                _pendingCount--;
+            }
+        }
+    }
 
     /// <summary>Seeded standard normal numbers by the Box–Muller transform.</summary>
     private sealed class Gaussian(int seed)

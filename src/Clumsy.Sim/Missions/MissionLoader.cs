@@ -87,6 +87,14 @@ internal static class MissionLoader
         ("obstacleSensorRange", nameof(SimulatedVehicleOptions.ObstacleSensorRange), (o, v) => o with { ObstacleSensorRange = v }),
         ("obstacleSensorNoise", nameof(SimulatedVehicleOptions.ObstacleSensorNoise), (o, v) => o with { ObstacleSensorNoise = v }),
         ("physicsStep", nameof(SimulatedVehicleOptions.PhysicsStep), (o, v) => o with { PhysicsStep = v }),
+        ("localizationRate", nameof(SimulatedVehicleOptions.LocalizationRate), (o, v) => o with { LocalizationRate = v }),
+        ("localizationLatency", nameof(SimulatedVehicleOptions.LocalizationLatency), (o, v) => o with { LocalizationLatency = v }),
+        ("localizationJumpProbability", nameof(SimulatedVehicleOptions.LocalizationJumpProbability), (o, v) => o with { LocalizationJumpProbability = v }),
+        ("localizationJump", nameof(SimulatedVehicleOptions.LocalizationJump), (o, v) => o with { LocalizationJump = v }),
+        ("odometryFusionGain", nameof(SimulatedVehicleOptions.OdometryFusionGain), (o, v) => o with { OdometryFusionGain = v }),
+        ("odometryError", nameof(SimulatedVehicleOptions.OdometryError), (o, v) => o with { OdometryError = v }),
+        ("lateralSlip", nameof(SimulatedVehicleOptions.LateralSlip), (o, v) => o with { LateralSlip = v }),
+        ("steeringBacklash", nameof(SimulatedVehicleOptions.SteeringBacklash), (o, v) => o with { SteeringBacklash = v }),
     ];
 
     /// <summary>The JSON keys of the vehicle object: the options above and the seed.</summary>
