@@ -656,6 +656,10 @@ public sealed class SimulatedVehicle : PilotBase
             Estimator?.AddOdometry(new Pose(s.OX, s.OY, s.OH, _origin));
             Estimator?.AddFix(LastFix);
             _nextOdometry = _origin + OdometryPeriodNs;
+            while (NextMeasure <= _origin)
+            {
+                Measure(s, _origin); // a fix due at the very start (latency a whole number of periods)
+            }
         }
 
         /// <summary>The physics has stepped to state <paramref name="s"/> at <paramref name="time"/>.</summary>

@@ -15,7 +15,7 @@ namespace Clumsy.Sim;
 /// localisation's latency in ms, rates in Hz.</para>
 /// <para><b>Realistic by default.</b> <see cref="Default"/> is a plant like a real one: a laser
 /// localisation at 12.5 Hz with 40 ms latency, 2 mm and 0.002 rad of noise and an occasional jump of
-/// 5 mm; odometry that reads 0.2 % long; sideslip in curves; 0.005 rad of backlash in the steering.
+/// 3 mm; odometry that reads 0.2 % long; sideslip in curves; 0.005 rad of backlash in the steering.
 /// <see cref="Ideal"/> turns all of that off (a fresh, exact pose at every reading), for tests of the
 /// engine rather than of control quality.</para>
 /// </remarks>
@@ -103,8 +103,8 @@ public sealed record SimulatedVehicleOptions
     /// </summary>
     public double LocalizationJumpProbability { get; init; } = 0.01;
 
-    /// <summary>After a jump the localisation is off by this distance, in a random direction, until the next jump, mm. Default 5; 0 – 1000.</summary>
-    public double LocalizationJump { get; init; } = 5;
+    /// <summary>After a jump the localisation is off by this distance, in a random direction, until the next jump, mm. Default 3; 0 – 1000.</summary>
+    public double LocalizationJump { get; init; } = 3;
 
     /// <summary>
     /// Weight of each new fix in the pose the movements read, which is the odometry pose corrected by

@@ -98,8 +98,9 @@ public sealed class MissionTests(ITestOutputHelper output)
             double own = loop.CrossTrack(x.GetDouble(), doc.RootElement.GetProperty("y").GetDouble());
             double logged = doc.RootElement.GetProperty("xtrack").GetDouble();
             // The logged xtrack is measured against the running action's own piece of the plan: the same
-            // as against the whole loop, but for a stop a little past a piece's end (counted there).
-            Assert.InRange(Math.Abs(logged - own), 0, 5);
+            // as against the whole loop, but for a stop a little past a piece's end (counted there): the
+            // vehicle stops where its localisation, a few mm off, puts the end.
+            Assert.InRange(Math.Abs(logged - own), 0, 10);
 
             worst = Math.Max(worst, Math.Max(Math.Abs(own), Math.Abs(logged)));
         }

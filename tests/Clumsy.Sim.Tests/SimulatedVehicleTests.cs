@@ -12,7 +12,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions());
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal);
         using var rec = new TrajectoryRecorder(v, Sim.Ms(1));
 
         v.DObject.Set(600, 0);
@@ -39,7 +39,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions { SpeedLag = 0 });
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal with { SpeedLag = 0 });
         v.DObject.Set(300, 0);
         clock.Sleep(Sim.Ms(1000));
         Assert.Equal(300, v.ActualSpeed, 6);
@@ -56,7 +56,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions { SteeringLag = 0, MaxSteeringRate = 2, MaxSteeringAngle = 1 });
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal with { SteeringLag = 0, MaxSteeringRate = 2, MaxSteeringAngle = 1 });
         v.DObject.Set(0, 1.5);
         clock.Sleep(Sim.Ms(250));
         Assert.Equal(0.5, v.ReadSteeringAngle(), 9);
@@ -70,7 +70,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions());
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal);
         const double delta = 0.4;
         v.DObject.Set(0, delta);
         clock.Sleep(Sim.Ms(2000));
@@ -91,7 +91,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions { StartX = 0, StartY = 0 });
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal with { StartX = 0, StartY = 0 });
 
         Assert.Equal(new ObstacleReading(double.PositiveInfinity, clock.Timestamp, true), v.ReadObstacle());
 
@@ -123,7 +123,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions());
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal);
         v.AddObstacle(new Obstacle("wall", 2000, 0, 100));
         Assert.Equal(2000 - 100 - 1300, v.MinObstacleClearance, 9);
 
@@ -139,7 +139,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions { PoseNoise = 2, HeadingNoise = 0.01, Seed = 3, StartX = 100, StartY = 200 });
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal with { PoseNoise = 2, HeadingNoise = 0.01, Seed = 3, StartX = 100, StartY = 200 });
         const int n = 4000;
         double sx = 0, sxx = 0, sh = 0, shh = 0;
         for (int i = 0; i < n; i++)
@@ -163,7 +163,7 @@ public sealed class SimulatedVehicleTests
     {
         var clock = DriveClock.CreateVirtual();
         using var p = clock.Participate("test");
-        using var v = OpenLoop(clock, new SimulatedVehicleOptions { StartX = 5, StartY = 6, StartHeading = 0.5 });
+        using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal with { StartX = 5, StartY = 6, StartHeading = 0.5 });
         v.DObject.Set(300, 0.2);
         clock.Sleep(Sim.Ms(777.5));
         Assert.Equal(v.TruePose, v.ReadPose());
@@ -176,7 +176,7 @@ public sealed class SimulatedVehicleTests
         {
             var clock = DriveClock.CreateVirtual();
             using var p = clock.Participate("test");
-            using var v = OpenLoop(clock, new SimulatedVehicleOptions());
+            using var v = OpenLoop(clock, SimulatedVehicleOptions.Ideal);
             v.DObject.Set(500, 0.3);
             for (int i = 0; i < 1000; i++)
             {

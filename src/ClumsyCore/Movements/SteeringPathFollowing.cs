@@ -18,9 +18,13 @@ namespace ClumsyCore;
 /// own curvature, read <see cref="curvaturePreview"/> seconds ahead to cover the steering's lag, is
 /// commanded directly. The wheel angle is <c>atan(L·κ)</c>, with its sign changed in reverse (the
 /// controller works in the frame of motion, as the line movement does).</para>
-/// <para><b>Pose.</b> The movement uses the pose the pilot reports each cycle; it does not estimate the
-/// pose between localisation updates itself (a pilot whose localisation is slow should report a pose
-/// brought up to date from odometry).</para>
+/// <para><b>Pose.</b> The movement steers on <see cref="PilotBase.ReadPose"/> each cycle. A real
+/// localisation is slow and late (12.5 Hz, 40 ms), so the pose between its fixes is estimated from
+/// odometry in the pilot layer, not in each movement: the pilot feeds its odometry and the fixes to a
+/// <see cref="PoseEstimator"/>, which applies each late fix at the instant it was measured and carries
+/// it forward with the odometry (its remarks say how), and reports the result as its pose. The
+/// simulator does exactly that; a movement therefore sees a pose that is current at every cycle, with
+/// any pilot that does the same.</para>
 /// <para><b>Sharp joints.</b> Where two pieces meet at an angle (not tangent-continuous) the path is
 /// rounded with an arc tangent to both (<see cref="AgvPath.WithRoundedCorners"/>) of radius
 /// <c>max(L / tan(0.75·maxSteer), lookahead / 2)</c>, smaller where the pieces are short, and the speed
