@@ -62,6 +62,9 @@ public sealed class MissionValidationTests
         { "unknown row key", """{ "name": "m", "rows": [ { "name": "r", "actoins": [] } ] }""", 0, null, "actoins", "did you mean 'actions'?" },
         { "unknown top-level key", WithTop("\n  \"vehicel\": {},"), null, null, "vehicel", "did you mean 'vehicle'?" },
         { "vehicle option out of range", WithTop("\n  \"vehicle\": { \"poseNoise\": -1 },"), null, null, "vehicle.poseNoise", "PoseNoise = -1 is out of range" },
+        { "localisation rate out of range", WithTop("\n  \"vehicle\": { \"localizationRate\": 2000 },"), null, null, "vehicle.localizationRate", "LocalizationRate = 2000 is out of range" },
+        { "backlash out of range", WithTop("\n  \"vehicle\": { \"steeringBacklash\": -0.01 },"), null, null, "vehicle.steeringBacklash", "SteeringBacklash = -0.01 is out of range" },
+        { "fusion gain out of range", WithTop("\n  \"vehicle\": { \"odometryFusionGain\": 1.5 },"), null, null, "vehicle.odometryFusionGain", "OdometryFusionGain = 1.5 is out of range" },
         { "vehicle seed not an integer", WithTop("\n  \"vehicle\": { \"seed\": 1.5 },"), null, null, "vehicle.seed", "not a whole number" },
         { "start not finite", WithTop("\n  \"start\": { \"x\": 1e400 },"), null, null, "start.x", "is not a finite number" },
         { "obstacle radius", WithTop("\n  \"obstacles\": [ { \"x\": 1, \"y\": 2, \"radius\": 0 } ],"), null, null, "obstacles[0].radius", "positive" },
@@ -199,6 +202,23 @@ public sealed class MissionValidationTests
 
         Assert.Equal("test mission", m.Name);
         Assert.Equal(2, m.Rows.Count);
+    }
+
+    [Fact]
+    public void RealismOptions_ReachTheVehicle_AndDefaultToARealisticPlant()
+    {
+        using var temp = new TempFolder();
+        string path = temp.Write("plant.json", """
+            { "name": "plant", "vehicle": { "localizationRate": 25, "localizationLatency": 60, "localizationJump": 8,
+              "localizationJumpProbability": 0.2, "odometryFusionGain": 0.3, "odometryError": -0.01, "lateralSlip": 0.4,
+              "steeringBacklash": 0.01 }, "rows": [ { "actions": [ { "type": "wait", "duration": 1 } ] } ] }
+            """);
+        SimulatedVehicleOptions v = MissionLoader.LoadFile(path).Vehicle;
+        Assert.Equal((25.0, 60.0, 8.0, 0.2, 0.3, -0.01, 0.4, 0.01), (v.LocalizationRate, v.LocalizationLatency, v.LocalizationJump,
+            v.LocalizationJumpProbability, v.OdometryFusionGain, v.OdometryError, v.LateralSlip, v.SteeringBacklash));
+
+        string plain = temp.Write("plain.json", """{ "name": "plain", "rows": [ { "actions": [ { "type": "wait", "duration": 1 } ] } ] }""");
+        Assert.Equal(SimulatedVehicleOptions.Default, MissionLoader.LoadFile(plain).Vehicle);
     }
 
     [Fact]
