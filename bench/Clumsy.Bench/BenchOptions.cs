@@ -9,7 +9,8 @@ internal enum Sections
     Overhead = 2,
     Stop = 4,
     Scale = 8,
-    All = Latency | Overhead | Stop | Scale,
+    Path = 16,
+    All = Latency | Overhead | Stop | Scale | Path,
 }
 
 /// <summary>One latency scenario: a loop period, with or without both cores loaded by busy processes.</summary>
@@ -75,7 +76,7 @@ internal sealed class BenchOptions
 
           --quick                 short run (2 s per contender per scenario in 0.5 s chunks; under 2 minutes in all;
                                   the overhead section skips BenchmarkDotNet and measures directly only)
-          --only SECTION[,...]    run only latency | overhead | stop | scale
+          --only SECTION[,...]    run only latency | overhead | stop | scale | path
           --scenario NAME[,...]   latency scenarios to run: 20ms-idle, 20ms-loaded, 1ms-idle, 1ms-loaded (default: all)
           --no-bdn                skip BenchmarkDotNet in the overhead section
           --out DIR               where BENCHMARKS.md and the PNG plots go (default: bench/results)
@@ -127,11 +128,12 @@ internal sealed class BenchOptions
                             "OVERHEAD" => Sections.Overhead,
                             "STOP" => Sections.Stop,
                             "SCALE" => Sections.Scale,
+                            "PATH" => Sections.Path,
                             _ => null,
                         };
                         if (one is null)
                         {
-                            Console.Error.WriteLine($"Unknown section '{s}': use latency, overhead, stop or scale.");
+                            Console.Error.WriteLine($"Unknown section '{s}': use latency, overhead, stop, scale or path.");
                             return null;
                         }
 

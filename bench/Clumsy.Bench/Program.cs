@@ -59,6 +59,7 @@ try
     Section(Sections.Latency, "latency", () => results.Latency = LatencyBench.Run(o));
     Section(Sections.Stop, "stop", () => results.Stop = StopBench.Run(o));
     Section(Sections.Scale, "scale", () => (results.ScaleReal, results.ScaleVirtual) = ScaleBench.Run(o));
+    Section(Sections.Path, "path", () => results.Path = PathBench.Run(o));
 }
 finally
 {

@@ -17,6 +17,8 @@ internal sealed class RunResults
 
     public List<VirtualScaleResult>? ScaleVirtual { get; set; }
 
+    public PathResult? Path { get; set; }
+
     /// <summary>Sections that threw, with the exception text.</summary>
     public Dictionary<string, string> Errors { get; } = [];
 }
@@ -76,6 +78,11 @@ internal static class Report
             WriteScale(sb, o, r);
         }
 
+        if (r.Path is { } pathResult)
+        {
+            PathBench.Write(sb, pathResult);
+        }
+
         if (r.Errors.Count > 0)
         {
             L("## Sections that failed");
@@ -95,7 +102,7 @@ internal static class Report
     }
 
     private static IEnumerable<string> SectionNames(Sections s) =>
-        new[] { (Sections.Latency, "latency"), (Sections.Overhead, "overhead"), (Sections.Stop, "stop"), (Sections.Scale, "scale") }
+        new[] { (Sections.Latency, "latency"), (Sections.Overhead, "overhead"), (Sections.Stop, "stop"), (Sections.Scale, "scale"), (Sections.Path, "path") }
             .Where(x => s.HasFlag(x.Item1)).Select(x => x.Item2);
 
     private static void WriteTargets(StringBuilder sb, BenchOptions o, RunResults r)
@@ -261,6 +268,7 @@ internal static class Report
             L("| 10,000 virtual-time tasks ≥ 100× faster than real time | scale not run | not measured |");
         }
 
+        PathBench.WriteTarget(sb, r.Path);
         L();
         if (r.ScaleReal is not null || r.ScaleVirtual is not null)
         {
