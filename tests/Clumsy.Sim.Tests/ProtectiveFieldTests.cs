@@ -1,4 +1,5 @@
 using System.Globalization;
+using Clumsy.Sim.Missions;
 using ClumsyCore;
 using Xunit.Abstractions;
 
@@ -47,6 +48,53 @@ public sealed class ProtectiveFieldTests(ITestOutputHelper output)
         Assert.Equal("no obstacle reading", field.LastCause);
         Assert.Throws<ArgumentOutOfRangeException>(() => new ProtectiveFieldCheck { Pilot = vehicle, deceleration = 0 }.Get());
         Assert.Contains("margin", Assert.Throws<ArgumentOutOfRangeException>(() => new ProtectiveFieldCheck { Pilot = vehicle, margin = double.NaN }.Get()).Message, StringComparison.Ordinal);
+    }
+
+    [Fact]
+    public void Mission_ALineWithNoObstacleCondition_IsGuardedByTheField_AndFailsItsRow()
+    {
+        using var temp = new TempFolder();
+        string mission = temp.Write("blind.json", """
+            {
+              "name": "no obstacle condition",
+              "obstacles": [ { "name": "pallet", "x": 5000, "y": 0, "radius": 300 } ],
+              "rows": [
+                { "name": "drive at it", "actions": [ { "type": "line", "srcX": 0, "srcY": 0, "dstX": 9000, "dstY": 0, "basespeed": 1500 } ] },
+                { "name": "next", "actions": [ { "type": "wait", "duration": 100 } ] }
+              ]
+            }
+            """);
+        (MissionResult result, string text, _) = MissionTestSupport.RunVirtual(mission, temp);
+        output.WriteLine(text);
+
+        Assert.Equal(QueueItemState.Failed, result.Rows[0].State);
+        Assert.Contains("protective field", result.Rows[0].Exception!.Message, StringComparison.Ordinal);
+        Assert.Contains("no collision", text, StringComparison.Ordinal);
+        double front = result.EndPose.X + 1000 + 300; // wheelbase + front overhang
+        Assert.InRange(5000 - 300 - front, 1, 300);
+    }
+
+    [Fact]
+    public void Mission_AnObstacleConditionWithoutDistThres_IsTheField_AndOnObstacleResumes()
+    {
+        using var temp = new TempFolder();
+        string mission = temp.Write("field.json", """
+            {
+              "name": "field and recovery",
+              "obstacles": [ { "name": "pallet", "x": 5000, "y": 0, "radius": 300, "appearAt": 1000, "disappearAt": 12000 } ],
+              "rows": [
+                { "name": "aisle", "actions": [ { "type": "line", "srcX": 0, "srcY": 0, "dstX": 9000, "dstY": 0, "basespeed": 1200,
+                  "until": [ { "type": "obstacle" } ], "onObstacle": { "waitClear": { "distClear": 1500 } } } ] }
+              ]
+            }
+            """);
+        (MissionResult result, string text, _) = MissionTestSupport.RunVirtual(mission, temp);
+        output.WriteLine(text);
+
+        Assert.True(result.Succeeded, text);
+        Assert.Contains(result.Rows[0].Notes, n => n.Contains("obstacle stop #1", StringComparison.Ordinal) && n.EndsWith("resumed", StringComparison.Ordinal));
+        Assert.Contains("no collision", text, StringComparison.Ordinal);
+        Assert.InRange(result.EndPose.X, 8990, 9010);
     }
 
     private static (bool Touched, double Clearance, double SpeedAtFire, string Cause) Run(double speed, double obstacleX, int seed)

@@ -31,6 +31,12 @@ internal sealed class MissionExecutor
     /// <summary>The ObstacleCloseCheck defaults.</summary>
     private static readonly ObstacleCloseCheck s_obstacle = new();
 
+    /// <summary>The ProtectiveFieldCheck defaults.</summary>
+    private static readonly ProtectiveFieldCheck s_field = new();
+
+    /// <summary>The protective field made last (the running action's, if it has one): its cause, once it fired, names what it saw.</summary>
+    private ProtectiveFieldCheck? _lastField;
+
     /// <summary>Guards <see cref="_tasks"/> and <see cref="_notes"/>.</summary>
     private readonly Lock _lock = new();
 
@@ -228,7 +234,9 @@ internal sealed class MissionExecutor
     {
         string what = condition switch
         {
-            ObstacleCondition o => Invariant($"obstacle closer than {o.DistThres:0} mm"),
+            ObstacleCondition { DistThres: double d } => Invariant($"obstacle closer than {d:0} mm"),
+            ObstacleCondition { Implicit: true } => "the protective field, the obstacle stop of every line and path action that names none: " + (_lastField?.LastCause ?? "an obstacle"),
+            ObstacleCondition => "the protective field: " + (_lastField?.LastCause ?? "an obstacle"),
             TimeoutCondition t => Invariant($"timeout after {t.Ms:0} ms"),
             _ => condition.Type,
         };
@@ -238,7 +246,9 @@ internal sealed class MissionExecutor
             return;
         }
 
-        string message = Invariant($"Row {row.Index} '{row.Name}', action {action.Index} ({action.Type}): stopped by until[{condition.Index}] ({what}), which has \"fail\": true.");
+        string message = condition is ObstacleCondition { Implicit: true }
+            ? Invariant($"Row {row.Index} '{row.Name}', action {action.Index} ({action.Type}): stopped by {what}; add an obstacle condition with onObstacle to wait and go on instead.")
+            : Invariant($"Row {row.Index} '{row.Name}', action {action.Index} ({action.Type}): stopped by until[{condition.Index}] ({what}), which has \"fail\": true.");
         throw condition is TimeoutCondition ? new TimeoutException(message) : new InvalidOperationException(message);
     }
 
@@ -360,7 +370,19 @@ internal sealed class MissionExecutor
 
     private IEnumerable<bool> Condition(ConditionSpec c) => c switch
     {
-        ObstacleCondition o => new ObstacleCloseCheck { Pilot = _vehicle, distThres = o.DistThres, staleAfter = o.StaleAfter ?? s_obstacle.staleAfter }.Get(),
+        ObstacleCondition { DistThres: double d } o => new ObstacleCloseCheck { Pilot = _vehicle, distThres = d, staleAfter = o.StaleAfter ?? s_obstacle.staleAfter }.Get(),
+        ObstacleCondition o => (_lastField = new ProtectiveFieldCheck
+        {
+            Pilot = _vehicle,
+            staleAfter = o.StaleAfter ?? s_field.staleAfter,
+            margin = o.Margin ?? s_field.margin,
+
+            // The vehicle's own braking limit, unless the mission says less (never more than the field
+            // accepts); no brake lag: the simulated drive, commanded 0, brakes at that limit from its next
+            // physics step (its speed lag would ask for more).
+            deceleration = o.Deceleration ?? Math.Min(_vehicle.Options.MaxDeceleration, 20_000),
+            brakeLag = 0,
+        }).Get(),
         TimeoutCondition t => new TimeoutCheck { Pilot = _vehicle, timeout = t.Ms }.Get(),
         _ => throw new InvalidOperationException($"Unknown condition type '{c.Type}'."),
     };

@@ -56,7 +56,10 @@ internal static class MissionLoader
     private static readonly string[] s_stallKeys = ["type", "name", "until", "speed", "after", "duration"];
     private static readonly string[] s_failKeys = ["type", "name", "until", "message", "speed", "after"];
     private static readonly string[] s_onObstacleKeys = ["waitClear", "resume", "maxStops"];
-    private static readonly string[] s_obstacleConditionKeys = ["type", "distThres", "staleAfter", "fail"];
+    /// <summary>The protective field's defaults.</summary>
+    private static readonly ProtectiveFieldCheck s_field = new();
+
+    private static readonly string[] s_obstacleConditionKeys = ["type", "distThres", "staleAfter", "fail", "margin", "deceleration"];
     private static readonly string[] s_timeoutConditionKeys = ["type", "ms", "fail"];
     private static readonly string[] s_pathKeys = ["type", "name", "until", "segments", "basespeed", "acceleration", "deceleration", "lateralAcceleration", "lookahead", "maxSteer", "goalTolerance", "creepSpeed"];
     private static readonly string[] s_segmentTypes = ["line", "arc", "nurbs"];
@@ -459,9 +462,11 @@ internal static class MissionLoader
         switch (type)
         {
             case "line":
-                return ReadLine(file, r, index, name, until);
+                LineAction line = ReadLine(file, r, index, name, until);
+                return line with { Until = WithProtectiveField(line.Until) };
             case "path":
-                return ReadPath(file, r, index, name, until);
+                PathAction path = ReadPath(file, r, index, name, until);
+                return path with { Until = WithProtectiveField(path.Until) };
             case "steer":
                 double angle = r.Number("angle");
                 return new SteerAction(index, name ?? Invariant($"steer to {angle:0.###} rad"), until, angle, r.OptionalNumber("tolerance"), r.OptionalNumber("timeout"));
@@ -507,9 +512,15 @@ internal static class MissionLoader
                 throw r.FieldError("onObstacle", Invariant($"until[{oc.Index}] has \"fail\": true, which fails the action instead; give one or the other"));
             }
 
-            if (wait.DistClear < oc.DistThres)
+            if (oc.DistThres is double distThres && wait.DistClear < distThres)
             {
-                throw o.FieldError("waitClear", Invariant($"distClear ({wait.DistClear} mm) is less than the obstacle condition's distThres ({oc.DistThres} mm): the vehicle would stop again at once"));
+                throw o.FieldError("waitClear", Invariant($"distClear ({wait.DistClear} mm) is less than the obstacle condition's distThres ({distThres} mm): the vehicle would stop again at once"));
+            }
+
+            double fieldAtRest = oc.Margin ?? s_field.margin;
+            if (oc.DistThres is null && wait.DistClear <= fieldAtRest)
+            {
+                throw o.FieldError("waitClear", Invariant($"distClear ({wait.DistClear} mm) is not more than the protective field at standstill (its margin, {fieldAtRest} mm): the vehicle would stop again at once"));
             }
 
             recovery = new ObstacleRecovery(wait, resume, maxStops);
@@ -674,12 +685,40 @@ internal static class MissionLoader
             var r = new JsonObjectReader(file, where, e, $"a {type} condition", keys);
             bool fail = r.OptionalBool("fail") ?? false;
             list.Add(type == "obstacle"
-                ? new ObstacleCondition(i, fail, r.Number("distThres"), r.OptionalNumber("staleAfter"))
+                ? ReadObstacleCondition(r, i, fail)
                 : new TimeoutCondition(i, fail, r.OptionalNumber("ms", 1, 86_400_000, "ms") ?? throw r.FieldError("ms", "required field is missing (it must be a number of ms)")));
         }
 
         return list;
     }
+
+    /// <summary>
+    /// An obstacle condition: with <c>distThres</c> the seed's fixed threshold; without it the
+    /// protective field, which alone takes <c>margin</c> and <c>deceleration</c>.
+    /// </summary>
+    private static ObstacleCondition ReadObstacleCondition(JsonObjectReader r, int index, bool fail)
+    {
+        double? distThres = r.OptionalNumber("distThres");
+        double? margin = r.OptionalNumber("margin");
+        double? deceleration = r.OptionalNumber("deceleration");
+        if (distThres is not null && (margin is not null || deceleration is not null))
+        {
+            throw r.FieldError(
+                margin is not null ? "margin" : "deceleration",
+                "belongs to the protective field, which is used when there is no distThres; give distThres (a fixed threshold) or the field's margin and deceleration, not both");
+        }
+
+        return new ObstacleCondition(index, fail, distThres, r.OptionalNumber("staleAfter"), margin, deceleration);
+    }
+
+    /// <summary>
+    /// A line or path action with no obstacle condition gets the protective field, failing the action
+    /// when it fires: a built-in movement never drives blind. An action that names one keeps its own.
+    /// </summary>
+    private static IReadOnlyList<ConditionSpec> WithProtectiveField(IReadOnlyList<ConditionSpec> until) =>
+        until.Any(c => c is ObstacleCondition)
+            ? until
+            : [.. until, new ObstacleCondition(until.Count, Fail: true, DistThres: null, StaleAfter: null, Implicit: true)];
 
     /// <summary>A required coordinate, mm, within ±<see cref="MaxCoordinate"/>.</summary>
     private static double Coordinate(JsonObjectReader r, string name) => r.Number(name, -MaxCoordinate, MaxCoordinate, "mm");

@@ -29,6 +29,9 @@ public sealed class MissionRunner
     /// <summary>How long the vehicle is left to come to rest after the last row, before the end pose is taken.</summary>
     private static readonly TimeSpan s_settle = TimeSpan.FromMilliseconds(300);
 
+    /// <summary>How long the end of a run waits at most for the vehicle to come to rest.</summary>
+    private static readonly TimeSpan s_restLimit = TimeSpan.FromSeconds(10);
+
     /// <summary>What to run.</summary>
     private readonly MissionRunOptions _options;
 
@@ -227,7 +230,14 @@ public sealed class MissionRunner
                 executor.Finished();
                 if (!interrupted)
                 {
+                    // The summary's end pose, odometer and closest approach are those of a vehicle at rest:
+                    // one still braking from a stop (an obstacle, a failed row) is waited for, within bounds.
+                    long restBy = clock.Timestamp + DriveClock.ToNanoseconds(s_restLimit);
                     clock.Sleep(s_settle);
+                    while (vehicle.ActualSpeed != 0 && clock.Timestamp < restBy)
+                    {
+                        clock.Sleep(s_settle);
+                    }
                 }
             }
 
