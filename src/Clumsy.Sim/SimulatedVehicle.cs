@@ -344,6 +344,15 @@ public sealed class SimulatedVehicle : PilotBase
         }
     }
 
+    /// <summary>The odometry pose now (<see cref="ReadOdometry"/>): the simulated vehicle always has one.</summary>
+    /// <param name="odometry">The odometry pose.</param>
+    /// <returns>True.</returns>
+    public override bool TryReadOdometry(out Pose odometry)
+    {
+        odometry = ReadOdometry();
+        return true;
+    }
+
     /// <summary>The distance from the front (or, reversing, the rear) of the body to the nearest obstacle in the corridor ahead.</summary>
     /// <returns>The reading, time-stamped now; infinity when nothing is within range; not valid while <see cref="SensorFailed"/>.</returns>
     public override ObstacleReading ReadObstacle()

@@ -39,13 +39,74 @@ public sealed class CapabilityTests
         Assert.Equal(("n1", "floor2"), (e.Ref("nodeId"), e.Ref("mapId")));
     }
 
-    [Fact]
-    public void Trajectory_IsAnOrderErrorNamingTheField()
+    /// <summary>An S-curve from (0, 0) to (4, 1) m, degree 3, clamped: it starts and ends heading east.</summary>
+    internal static Trajectory SCurve() => new()
     {
-        Order o = Orders.Line("o", 0, (0, 0), (3, 0));
-        o.Edges[0].Trajectory = new Trajectory { Degree = 1, KnotVector = [0, 0, 1, 1], ControlPoints = [new ControlPoint { X = 0, Y = 0 }, new ControlPoint { X = 3, Y = 0 }] };
+        Degree = 3,
+        KnotVector = [0, 0, 0, 0, 0.5, 1, 1, 1, 1],
+        ControlPoints =
+        [
+            new ControlPoint { X = 0, Y = 0 },
+            new ControlPoint { X = 1.2, Y = 0 },
+            new ControlPoint { X = 2, Y = 0.5 },
+            new ControlPoint { X = 2.8, Y = 1 },
+            new ControlPoint { X = 4, Y = 1, Weight = 1 },
+        ],
+    };
+
+    [Fact]
+    public void ATrajectoryFromNodeToNode_IsAccepted()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (4, 1));
+        o.Edges[0].Trajectory = SCurve();
+        o.Nodes[1].NodePosition!.Theta = 0; // it arrives heading east, along the curve's end tangent
+        Assert.Empty(s_caps.Check(o, false));
+    }
+
+    public static TheoryData<string, Action<Trajectory>, string> BadTrajectories => new()
+    {
+        { "degree 4", t => t.Degree = 4, "degree is 4; this vehicle follows NURBS of degree 1, 2 or 3" },
+        { "degree not whole", t => t.Degree = 2.5, "degree is 2.5" },
+        { "knot vector too short", t => t.KnotVector.RemoveAt(0), "knot" },
+        { "knots decreasing", t => t.KnotVector[4] = 1.5, "knot" },
+        { "weight zero", t => t.ControlPoints[2].Weight = 0, "weight" },
+        { "coordinate not finite", t => t.ControlPoints[1].X = double.NaN, "finite" },
+        { "starts away from the start node", t => t.ControlPoints[0].Y = 0.5, "trajectory starts at (0, 0.5) m, 0.5 m from node n0" },
+        { "ends away from the end node", t => t.ControlPoints[4].X = 5, "trajectory ends at (5, 1) m, 1 m from node n1" },
+    };
+
+    [Theory]
+    [MemberData(nameof(BadTrajectories))]
+    public void ATrajectoryTheVehicleCannotFollow_IsAnOrderErrorNamingTheEdgeAndTheField(string name, Action<Trajectory> spoil, string fragment)
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (4, 1));
+        o.Edges[0].Trajectory = SCurve();
+        spoil(o.Edges[0].Trajectory!);
         Vda5050Error e = Single(o);
         Assert.Equal(("e0", "trajectory"), (e.Ref("edgeId"), e.Ref("field")));
+        Assert.True(e.ErrorDescription!.Contains(fragment, StringComparison.Ordinal), $"{name}: {e.ErrorDescription}");
+    }
+
+    [Fact]
+    public void AGlobalOrientationOnATrajectory_IsAnOrderErrorNamingOrientation()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (4, 1));
+        o.Edges[0].Trajectory = SCurve();
+        o.Edges[0].Orientation = 0;
+        o.Edges[0].OrientationType = "GLOBAL";
+        Vda5050Error e = Single(o);
+        Assert.Equal(("e0", "orientation"), (e.Ref("edgeId"), e.Ref("field")));
+    }
+
+    [Fact]
+    public void ANodeThetaTheTrajectoryCannotArriveWith_IsAnOrderError()
+    {
+        Order o = Orders.Line("o", 0, (0, 0), (4, 1));
+        o.Edges[0].Trajectory = SCurve();
+        o.Nodes[1].NodePosition!.Theta = Math.PI / 2;
+        Vda5050Error e = Single(o);
+        Assert.Equal(("n1", "e0"), (e.Ref("nodeId"), e.Ref("edgeId")));
+        Assert.Contains("trajectory the vehicle heads 0 rad", e.ErrorDescription, StringComparison.Ordinal);
     }
 
     [Fact]

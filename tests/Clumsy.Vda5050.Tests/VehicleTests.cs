@@ -44,11 +44,12 @@ public sealed class VehicleTests
         using var h = new VehicleHarness();
         h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, 2, 0, (0, 0), (2, 0), (4, 0), (6, 0)));
         h.RunUntil(s => s.LastNodeId == "n1" && !s.Driving, 60);
-        (double X, double Y) stop = VehicleHarness.Position(h.Now);
+        Pose stop = h.Sim.TruePose; // the vehicle itself: the reported position moves with the localisation's noise
         h.Run(5);
         State waiting = h.Now;
         Assert.False(waiting.Driving);
-        Assert.True(Distance(VehicleHarness.Position(waiting), stop) < 0.002, "it moved on past the decision point");
+        Assert.True(Distance((h.Sim.TruePose.X, h.Sim.TruePose.Y), (stop.X, stop.Y)) < 2, "it moved on past the decision point");
+        Assert.True(Distance(VehicleHarness.Position(waiting), (2, 0)) < 0.02, "the reported position is not at the decision point");
         Assert.Equal(["n2", "n3"], waiting.NodeStates.Select(n => n.NodeId));
         Assert.All(waiting.NodeStates, n => Assert.False(n.Released));
         Assert.All(waiting.EdgeStates, e => Assert.False(e.Released));
@@ -205,6 +206,38 @@ public sealed class VehicleTests
         Assert.True(Math.Abs(Units.NormalizeAngle(h.Sim.TruePose.Heading)) < 0.05);
         Assert.Contains(h.Polled, s => s.Velocity!.Vx < -0.5); // backwards in the vehicle frame
         Assert.DoesNotContain(h.Polled, s => s.Velocity!.Vx > 0.01);
+    }
+
+    [Fact]
+    public void AnEdgeWithATrajectory_IsFollowedAlongTheCurve_AndReportedInTheEdgeStates()
+    {
+        using var h = new VehicleHarness();
+        Order o = Orders.Line("o1", 0, (0, 0), (4, 1));
+        o.Edges[0].Trajectory = CapabilityTests.SCurve();
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(o).Outcome);
+        Trajectory reported = Assert.Single(h.Now.EdgeStates).Trajectory!;
+        Assert.Equal(3, reported.Degree);
+        Assert.Equal(o.Edges[0].Trajectory!.KnotVector, reported.KnotVector);
+        Assert.NotSame(o.Edges[0].Trajectory, reported);
+
+        // Along the way the true pose stays on the curve (the planned path, in mm), not on the chord.
+        AgvPath planned = EdgeTrajectory.ToPath(o.Edges[0].Trajectory!);
+        double worst = 0;
+        double offChord = 0;
+        h.RunUntil(
+            s =>
+            {
+                Pose p = h.Sim.TruePose;
+                worst = Math.Max(worst, Math.Abs(planned.CrossTrack(p.X, p.Y)));
+                offChord = Math.Max(offChord, Math.Abs((p.Y * 4) - p.X) / Math.Sqrt(17));
+                return s.LastNodeId == "n1" && !s.Driving;
+            },
+            60);
+        Assert.InRange(h.Sim.TruePose.X, 3950, 4050);
+        Assert.InRange(h.Sim.TruePose.Y, 950, 1050);
+        Assert.True(worst <= 20, $"{worst:0.0} mm off the trajectory");
+        Assert.True(offChord > 100, $"it drove the chord ({offChord:0} mm off it at most), not the curve");
+        Assert.Empty(h.Now.Errors);
     }
 
     [Fact]

@@ -1,4 +1,5 @@
 using System.Globalization;
+using ClumsyCore;
 
 namespace Clumsy.Vda5050;
 
@@ -8,10 +9,11 @@ namespace Clumsy.Vda5050;
 /// traversal (§6.10.2). Lengths in metres, angles in radians, as in the messages.
 /// </summary>
 /// <remarks>
-/// <para>A Clumsy vehicle drives straight from node to node, forwards or (edge orientation π,
-/// tangential) backwards; it does not turn on the spot and does not follow NURBS trajectories yet.
-/// So it needs every node's <c>nodePosition</c> on its own map, refuses edges with a
-/// <c>trajectory</c> or of zero length, and refuses a node <c>theta</c> it cannot arrive with.</para>
+/// <para>A Clumsy vehicle drives from node to node along the edge's NURBS <c>trajectory</c> when it
+/// has one (degree 1–3, starting and ending within the nodes' deviation), else straight, forwards or
+/// (edge orientation π, tangential) backwards; it does not turn on the spot. So it needs every node's
+/// <c>nodePosition</c> on its own map, refuses a trajectory it cannot follow, a straight edge of zero
+/// length, a global orientation on a trajectory, and a node <c>theta</c> it cannot arrive with.</para>
 /// <para><b>Threads.</b> Immutable; any thread.</para>
 /// </remarks>
 public sealed record VehicleCapabilities
@@ -104,11 +106,6 @@ public sealed record VehicleCapabilities
                 Fail($"Edge {e.EdgeId} has action {a.ActionId} of type {a.ActionType}, which this vehicle does not perform on edges.", where, new Reference("actionId", a.ActionId), new Reference("actionType", a.ActionType));
             }
 
-            if (e.Trajectory is not null)
-            {
-                Fail($"Edge {e.EdgeId} has a trajectory; this vehicle drives the straight line between the nodes and cannot follow NURBS trajectories yet.", where, new Reference("field", "trajectory"));
-            }
-
             if (e.MaxSpeed is <= 0)
             {
                 Fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} has maxSpeed {e.MaxSpeed} m/s; the vehicle cannot drive it."), where, new Reference("field", "maxSpeed"));
@@ -119,6 +116,12 @@ public sealed record VehicleCapabilities
             if (from is null || to is null)
             {
                 continue; // reported above (or, for the stitching node, kept from before and checked then)
+            }
+
+            if (e.Trajectory is { } trajectory)
+            {
+                CheckTrajectory(order, i, trajectory, from, to, (text, refs) => Fail(text, refs));
+                continue;
             }
 
             EdgeGeometry g = EdgeGeometry.Of(from, to);
@@ -146,6 +149,73 @@ public sealed record VehicleCapabilities
         }
 
         return errors;
+    }
+
+    /// <summary>
+    /// The checks of an edge with a trajectory: one this vehicle can follow, from its start node to its
+    /// end node (within their deviation), along it (tangential orientation only), arriving with the
+    /// end node's theta if it has one.
+    /// </summary>
+    private void CheckTrajectory(Order order, int i, Trajectory trajectory, NodePosition from, NodePosition to, Action<string, Reference[]> fail)
+    {
+        Edge e = order.Edges[i];
+        var where = new Reference("edgeId", e.EdgeId);
+        var field = new Reference("field", "trajectory");
+        AgvPath path;
+        try
+        {
+            path = EdgeTrajectory.ToPath(trajectory);
+        }
+        catch (ArgumentException ex)
+        {
+            fail($"Edge {e.EdgeId} has a trajectory this vehicle cannot follow: {ex.Message}.", [where, field]);
+            return;
+        }
+
+        foreach ((NodePosition node, (double X, double Y) end, string which, string nodeId) in new[]
+        {
+            (from, path.Start, "starts", order.Nodes[i].NodeId),
+            (to, path.End, "ends", order.Nodes[i + 1].NodeId),
+        })
+        {
+            double dx = Units.ToMetres(end.X) - node.X;
+            double dy = Units.ToMetres(end.Y) - node.Y;
+            double gap = Math.Sqrt((dx * dx) + (dy * dy));
+            double allowed = node.AllowedDeviationXY is > 0 and double d ? d : DefaultDeviationXY;
+            if (gap > allowed)
+            {
+                fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId}'s trajectory {which} at ({Units.ToMetres(end.X):0.###}, {Units.ToMetres(end.Y):0.###}) m, {gap:0.###} m from node {nodeId}, more than its allowed deviation of {allowed:0.###} m."), [where, field, new Reference("nodeId", nodeId)]);
+            }
+        }
+
+        bool reverse;
+        if (e.Orientation is not double o)
+        {
+            reverse = false;
+        }
+        else if (e.OrientationType == "GLOBAL")
+        {
+            fail($"Edge {e.EdgeId} asks for a GLOBAL orientation on a trajectory; this vehicle heads along its path, forwards or backwards.", [where, new Reference("field", "orientation")]);
+            return;
+        }
+        else if (DrivesReversed(e, 0) is bool r)
+        {
+            reverse = r;
+        }
+        else
+        {
+            fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} asks for orientation {o} rad (TANGENTIAL); this vehicle drives along the edge, forwards or backwards only."), [where, new Reference("field", "orientation")]);
+            return;
+        }
+
+        if (to.Theta is double theta)
+        {
+            double arriving = path.Segments[^1].EndHeading + (reverse ? Math.PI : 0);
+            if (Math.Abs(Units.AngleDifference(arriving, theta)) > ThetaTolerance(to))
+            {
+                fail(string.Create(CultureInfo.InvariantCulture, $"Node {order.Nodes[i + 1].NodeId} wants theta {theta:0.###} rad, but arriving over edge {e.EdgeId}'s trajectory the vehicle heads {Units.NormalizeAngle(arriving):0.###} rad and it cannot turn on the spot."), [new Reference("nodeId", order.Nodes[i + 1].NodeId), where]);
+            }
+        }
     }
 
     /// <summary>Whether an edge is driven backwards (tangential orientation π, or a global one opposite to the edge); null when the orientation cannot be driven.</summary>

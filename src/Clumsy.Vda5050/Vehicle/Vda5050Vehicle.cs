@@ -5,7 +5,7 @@ namespace Clumsy.Vda5050;
 
 /// <summary>
 /// A VDA 5050 vehicle on top of a <see cref="PilotBase"/>: it takes orders and instant actions,
-/// drives each released edge as a DriveTask with <see cref="SteeringLineFollowing"/> on the pilot,
+/// drives each released edge as a DriveTask with <see cref="SteeringLineFollowing"/> (or, along an edge's NURBS trajectory, <see cref="SteeringPathFollowing"/>) on the pilot,
 /// and keeps the state a master control reads (§6.10). No MQTT here: a transport feeds
 /// <see cref="ReceiveOrder(ReadOnlySpan{byte})"/> and <see cref="ReceiveInstantActions(ReadOnlySpan{byte})"/>
 /// and publishes what <see cref="StateChanged"/> hands it.
@@ -444,9 +444,12 @@ public sealed class Vda5050Vehicle : IDisposable
 
         NodePosition from = next.From.NodePosition!;
         NodePosition to = next.To.NodePosition!;
-        bool reverse = VehicleCapabilities.DrivesReversed(next.Edge, EdgeGeometry.Of(from, to).Direction) ?? false;
+
+        // A trajectory was checked when the order was taken (VehicleCapabilities): only tangential orientations.
+        AgvPath? path = next.Edge.Trajectory is { } trajectory ? EdgeTrajectory.ToPath(trajectory) : null;
+        bool reverse = VehicleCapabilities.DrivesReversed(next.Edge, path is null ? EdgeGeometry.Of(from, to).Direction : 0) ?? false;
         double speed = Math.Min(Options.Speed, next.Edge.MaxSpeed is double max ? Units.ToMillimetres(max) : double.PositiveInfinity);
-        return new EdgePlan(next.Edge, next.To, Units.ToMillimetres(from.X), Units.ToMillimetres(from.Y), Units.ToMillimetres(to.X), Units.ToMillimetres(to.Y), reverse ? -speed : speed, _generation);
+        return new EdgePlan(next.Edge, next.To, Units.ToMillimetres(from.X), Units.ToMillimetres(from.Y), Units.ToMillimetres(to.X), Units.ToMillimetres(to.Y), reverse ? -speed : speed, _generation, path);
     }
 
     private void Drive(EdgePlan plan)
@@ -454,15 +457,19 @@ public sealed class Vda5050Vehicle : IDisposable
         IEnumerable<bool> movement;
         try
         {
-            movement = new SteeringLineFollowing
-            {
-                Pilot = _pilot,
-                srcX = plan.SrcX,
-                srcY = plan.SrcY,
-                dstX = plan.DstX,
-                dstY = plan.DstY,
-                basespeed = plan.Speed,
-            }.Follow();
+            // An edge with a trajectory follows it (it is resumed from wherever the vehicle stands after
+            // an obstacle stop: the movement projects the pose onto the path); a straight edge is a line.
+            movement = plan.Path is { } path
+                ? new SteeringPathFollowing { Pilot = _pilot, path = path, basespeed = plan.Speed }.Follow()
+                : new SteeringLineFollowing
+                {
+                    Pilot = _pilot,
+                    srcX = plan.SrcX,
+                    srcY = plan.SrcY,
+                    dstX = plan.DstX,
+                    dstY = plan.DstY,
+                    basespeed = plan.Speed,
+                }.Follow();
         }
         catch (Exception e)
         {
@@ -607,11 +614,14 @@ public sealed class Vda5050Vehicle : IDisposable
         {
             DriveClock clock = _pilot.Clock;
             long interval = DriveClock.ToNanoseconds(Options.MonitorInterval);
-            Pose last = _pilot.ReadPose();
+            // Speed and standstill from the odometry when the pilot has one: differentiating the localised
+            // pose would turn its noise and jumps into motion (a vehicle at rest "driving" at 20 mm/s).
+            Pose Measure() => _pilot.TryReadOdometry(out Pose odometry) ? odometry : _pilot.ReadPose();
+            Pose last = Measure();
             long next = clock.Timestamp;
             while (!clock.WaitUntil(next += interval, _stopMonitor))
             {
-                Pose p = _pilot.ReadPose();
+                Pose p = Measure();
                 double dt = (p.Timestamp - last.Timestamp) / 1e9;
                 if (!(dt > 0) || !p.IsFinite || !last.IsFinite)
                 {
@@ -779,7 +789,7 @@ public sealed class Vda5050Vehicle : IDisposable
                 Released = n.Released,
                 NodePosition = n.NodePosition is { } np ? new NodeStatePosition { X = np.X, Y = np.Y, Theta = np.Theta, MapId = np.MapId } : null,
             }).ToList(),
-            EdgeStates = _book.Edges.Select(e => new EdgeState { EdgeId = e.EdgeId, SequenceId = e.SequenceId, EdgeDescription = e.EdgeDescription, Released = e.Released }).ToList(),
+            EdgeStates = _book.Edges.Select(e => new EdgeState { EdgeId = e.EdgeId, SequenceId = e.SequenceId, EdgeDescription = e.EdgeDescription, Released = e.Released, Trajectory = EdgeTrajectory.Copy(e.Trajectory) }).ToList(),
             Driving = DrivingLocked,
             Paused = _paused,
             AgvPosition = p.IsFinite
@@ -830,7 +840,7 @@ public sealed class Vda5050Vehicle : IDisposable
     }
 
     /// <summary>One edge to drive, in Clumsy units.</summary>
-    private sealed record EdgePlan(Edge Edge, Node To, double SrcX, double SrcY, double DstX, double DstY, double Speed, long Generation);
+    private sealed record EdgePlan(Edge Edge, Node To, double SrcX, double SrcY, double DstX, double DstY, double Speed, long Generation, AgvPath? Path);
 }
 
 /// <summary>The state after a change.</summary>

@@ -251,6 +251,19 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     public virtual double ReadSteeringAngle() => DObject.Read().Angle;
 
     /// <summary>
+    /// Reads the odometry: the pose the wheel and steering encoders integrate, in the odometry's own
+    /// frame (it drifts, but it is smooth and free of the localisation's noise and jumps), for speed and
+    /// standstill measurements. Thread-safe. Default: none.
+    /// </summary>
+    /// <param name="odometry">The odometry pose, time-stamped, when there is one.</param>
+    /// <returns>False when the vehicle has no odometry to offer (the default).</returns>
+    public virtual bool TryReadOdometry(out Pose odometry)
+    {
+        odometry = default;
+        return false;
+    }
+
+    /// <summary>
     /// Binds a movement or condition written as a plain iterator to this pilot, so a DriveTask runs it
     /// on this vehicle — its clock, its watchdog, its drives zeroed on a stop — rather than on
     /// <see cref="Default"/>. Built-in movements take <see cref="MovementDefinition.Pilot"/> instead.
