@@ -23,10 +23,18 @@ namespace ClumsyCore;
 /// <see cref="Stop"/> stops the running DriveTask through the engine's stop path (drives zeroed), fails
 /// the running row and marks every row that never ran as skipped: nothing queued disappears without a
 /// trace. The queue stays usable: rows queued after a stop run normally.</para>
+/// <para><b>Asynchronous actions.</b> An action may be a <c>Func&lt;CancellationToken, Task&gt;</c>
+/// (<see cref="QueueAction(string, Func{CancellationToken, Task})"/>): the queue starts it on its thread
+/// with a token that <see cref="Stop"/> and <see cref="Dispose"/> cancel (after the running DriveTask
+/// has been stopped and the drives zeroed), runs its continuations on its thread, and goes on when the
+/// task completes. A faulted or cancelled task fails the row as a thrown exception does, and a safety
+/// stop of a DriveTask it started halts the queue, whichever thread started the task within the
+/// action's flow. <see cref="WaitIdleAsync"/> waits for the queue without blocking a thread.</para>
 /// <para><b>Threads.</b> Every public member may be called from any thread; none blocks except
 /// <see cref="WaitIdle"/> and <see cref="Dispose"/>, which refuse to be called from the queue's own
-/// thread (an action, a <see cref="Changed"/> handler) or from a DriveTask an action started: they
-/// would wait for themselves forever. <see cref="Changed"/> is raised on the queue's
+/// thread (an action, a <see cref="Changed"/> handler), from the flow of an asynchronous action, or
+/// from a DriveTask an action started: they would wait for themselves forever (and
+/// <see cref="WaitIdleAsync"/> refuses the same callers). <see cref="Changed"/> is raised on the queue's
 /// thread — except the Skipped events of <see cref="Stop"/>, raised on the thread that called it —
 /// outside any lock; a handler that throws is logged and does not stop the queue. On a
 /// <see cref="VirtualClock"/> the queue's thread takes part in the clock.</para>
@@ -77,6 +85,18 @@ public sealed class SimpleAgvInterface : IDisposable
 
     /// <summary>The row whose safety stop halted the queue, or null when it is not halted.</summary>
     private QueueRowInfo? _haltedBy;
+
+    /// <summary>Cancels the running asynchronous action's token (<see cref="Stop"/>); null when none runs. Under <see cref="_lock"/>.</summary>
+    private CancellationTokenSource? _actionCts;
+
+    /// <summary>
+    /// The DriveTask observer that flows with the running asynchronous action (its identity marks the
+    /// action's own work); null when none runs. Under <see cref="_lock"/>.
+    /// </summary>
+    private Action<DriveTask>? _flowObserver;
+
+    /// <summary>Completed when the queue next becomes idle, for <see cref="WaitIdleAsync"/>. Under <see cref="_lock"/>.</summary>
+    private TaskCompletionSource? _idleWaiters;
 
     /// <summary>Creates a queue on the clock of <paramref name="pilot"/> (default: <see cref="PilotBase.Default"/>, else real time).</summary>
     /// <param name="pilot">The vehicle whose clock the queue's thread follows; null for the default pilot.</param>
@@ -177,6 +197,25 @@ public sealed class SimpleAgvInterface : IDisposable
     /// <returns>The row's index in <see cref="queueInfo"/>.</returns>
     public int Queue(params Action[] actions) => Queue(null, actions);
 
+    /// <summary>Appends a row of asynchronous actions (each awaited in turn, its token cancelled by <see cref="Stop"/>); returns at once.</summary>
+    /// <param name="actions">The row's actions, run in order.</param>
+    /// <returns>The row's index in <see cref="queueInfo"/>.</returns>
+    /// <exception cref="ArgumentException">No actions, or a null action.</exception>
+    /// <exception cref="ObjectDisposedException">The queue was disposed.</exception>
+    public int Queue(params Func<CancellationToken, Task>[] actions) => Queue(null, actions);
+
+    /// <summary>Appends a named row of asynchronous actions; returns at once.</summary>
+    /// <param name="name">The row's name; null for "row N".</param>
+    /// <param name="actions">The row's actions, run in order.</param>
+    /// <returns>The row's index in <see cref="queueInfo"/>.</returns>
+    /// <exception cref="ArgumentException">No actions, or a null action.</exception>
+    /// <exception cref="ObjectDisposedException">The queue was disposed.</exception>
+    public int Queue(string? name, params Func<CancellationToken, Task>[] actions)
+    {
+        ArgumentNullException.ThrowIfNull(actions);
+        return Queue(name, actions.Select((a, i) => a is null ? null! : new QueueAction($"action {i + 1}", a)).ToArray());
+    }
+
     /// <summary>Appends a named row of plain actions; returns at once.</summary>
     /// <param name="name">The row's name; null for "row N".</param>
     /// <param name="actions">The row's actions.</param>
@@ -260,6 +299,7 @@ public sealed class SimpleAgvInterface : IDisposable
     {
         ArgumentNullException.ThrowIfNull(reason);
         DriveTask? running;
+        CancellationTokenSource? actionCts;
         int skipped = 0;
         List<QueueRowInfo> skippedRows = [];
         long now = Clock.Timestamp;
@@ -268,6 +308,7 @@ public sealed class SimpleAgvInterface : IDisposable
             _stopReason = reason;
             _abortRow = true;
             running = _runningTask;
+            actionCts = _actionCts;
             foreach (QueueRowInfo row in _rows)
             {
                 if (row.Skip(reason, now))
@@ -278,7 +319,8 @@ public sealed class SimpleAgvInterface : IDisposable
             }
         }
 
-        running?.StopCore(StopReason.StopRequested, reason);
+        running?.StopCore(StopReason.StopRequested, reason); // drives zeroed first
+        CancelAction(actionCts);
         QueueLog.Stopped(_logger, reason, skipped);
         foreach (QueueRowInfo row in skippedRows)
         {
@@ -302,6 +344,39 @@ public sealed class SimpleAgvInterface : IDisposable
     {
         ThrowIfOwnWork(nameof(WaitIdle));
         Clock.Wait(_idle);
+    }
+
+    /// <summary>
+    /// Waits without blocking a thread until the queue is idle as <see cref="WaitIdle"/> means it: no row
+    /// is running and none will start by itself. The task completes off the queue's thread.
+    /// </summary>
+    /// <param name="cancellationToken">Abandons the wait (the task is cancelled); it stops nothing on the queue.</param>
+    /// <returns>A task that completes when the queue is idle (at once if it is idle now).</returns>
+    /// <exception cref="InvalidOperationException">
+    /// Called from the queue's own work (an action, its asynchronous flow, a <see cref="Changed"/>
+    /// handler, or a DriveTask an action started): the action would wait for itself forever.
+    /// </exception>
+    public Task WaitIdleAsync(CancellationToken cancellationToken = default)
+    {
+        ThrowIfOwnWork(nameof(WaitIdleAsync));
+        if (cancellationToken.IsCancellationRequested)
+        {
+            return Task.FromCanceled(cancellationToken);
+        }
+
+        Task waiter;
+        lock (_lock)
+        {
+            if (_idle.IsSet)
+            {
+                return Task.CompletedTask;
+            }
+
+            _idleWaiters ??= new TaskCompletionSource(TaskCreationOptions.RunContinuationsAsynchronously);
+            waiter = _idleWaiters.Task;
+        }
+
+        return waiter.WaitAsync(cancellationToken);
     }
 
     /// <summary>Stops the queue (as <see cref="Stop"/>) and ends its thread.</summary>
@@ -366,7 +441,7 @@ public sealed class SimpleAgvInterface : IDisposable
 
                     if (row is null && (_next >= _rows.Count || _haltedBy is not null))
                     {
-                        _idle.Set(); // nothing will start by itself
+                        SetIdleUnderLock(); // nothing will start by itself
                     }
                 }
 
@@ -382,9 +457,21 @@ public sealed class SimpleAgvInterface : IDisposable
         finally
         {
             DriveTask.t_startObserver = null;
-            _idle.Set();
+            lock (_lock)
+            {
+                SetIdleUnderLock();
+            }
+
             _exited.Set();
         }
+    }
+
+    /// <summary>Sets the idle signal and completes the asynchronous waiters. Under <see cref="_lock"/>.</summary>
+    private void SetIdleUnderLock()
+    {
+        _idle.Set();
+        _idleWaiters?.TrySetResult(); // its continuations run asynchronously: never under this lock
+        _idleWaiters = null;
     }
 
     private void RunRow(QueueRowInfo row)
@@ -405,13 +492,21 @@ public sealed class SimpleAgvInterface : IDisposable
             Exception? error = abortReason is null ? null : new OperationCanceledException($"Row '{row.Name}' was stopped before action {i} ('{row.Actions[i].Name}'): {abortReason}.");
             if (error is null)
             {
-                try
+                QueueAction action = row.Actions[i];
+                if (action.RunAsync is { } runAsync)
                 {
-                    row.Actions[i].Run();
+                    error = RunAsyncAction(row, i, runAsync);
                 }
-                catch (Exception ex)
+                else
                 {
-                    error = ex;
+                    try
+                    {
+                        action.Run();
+                    }
+                    catch (Exception ex)
+                    {
+                        error = ex;
+                    }
                 }
             }
 
@@ -479,6 +574,99 @@ public sealed class SimpleAgvInterface : IDisposable
         return null;
     }
 
+    /// <summary>
+    /// Runs an asynchronous action on the queue's thread: starts it with a token <see cref="Stop"/>
+    /// cancels, runs the continuations posted back to this thread until its task completes, and
+    /// returns what failed it (null when it ran to completion).
+    /// </summary>
+    private Exception? RunAsyncAction(QueueRowInfo row, int index, Func<CancellationToken, Task> runAsync)
+    {
+        var cts = new CancellationTokenSource();
+        Action<DriveTask>? observer = null;
+        observer = task => OnFlowTaskStarted(observer!, task);
+        lock (_lock)
+        {
+            if (_abortRow)
+            {
+                cts.Cancel(); // Stop() came after the row's abort check: the action starts cancelled
+            }
+
+            _actionCts = cts;
+            _flowObserver = observer;
+        }
+
+        var pump = new QueuePump(Clock);
+        SynchronizationContext? previousContext = SynchronizationContext.Current;
+        Action<DriveTask>? previousFlow = DriveTask.FlowStartObserver;
+        Exception? error = null;
+        try
+        {
+            SynchronizationContext.SetSynchronizationContext(pump);
+            Task? task = null;
+            DriveTask.FlowStartObserver = observer; // flows into every continuation of the action
+            try
+            {
+                task = runAsync(cts.Token)
+                    ?? throw new InvalidOperationException($"Action {index} ('{row.Actions[index].Name}') of row '{row.Name}' returned a null task.");
+            }
+            catch (Exception ex)
+            {
+                error = ex;
+            }
+            finally
+            {
+                DriveTask.FlowStartObserver = previousFlow;
+            }
+
+            if (task is not null)
+            {
+                pump.RunUntilCompleted(task);
+                try
+                {
+                    task.GetAwaiter().GetResult(); // the first exception, as await gives it; cancellation as OperationCanceledException
+                }
+                catch (Exception ex)
+                {
+                    error = ex;
+                }
+
+                error ??= pump.CallbackFailure;
+            }
+        }
+        finally
+        {
+            SynchronizationContext.SetSynchronizationContext(previousContext);
+            pump.Close(); // whatever is posted from now on runs on the thread pool
+            lock (_lock)
+            {
+                _actionCts = null;
+                _flowObserver = null;
+            }
+
+            cts.Dispose();
+        }
+
+        return error;
+    }
+
+    /// <summary>Cancels an asynchronous action's token, outside the lock; it may have ended meanwhile.</summary>
+    private static void CancelAction(CancellationTokenSource? cts)
+    {
+        if (cts is null)
+        {
+            return;
+        }
+
+        try
+        {
+            cts.Cancel();
+        }
+        catch (ObjectDisposedException)
+        {
+            // The action ended (and its source was disposed) between the read and the cancel.
+        }
+    }
+
     private static bool IsSafetyStop(StopReason reason, AggregateException? zeroing) =>
         reason is StopReason.Watchdog or StopReason.DriveStop || zeroing is not null;
 
@@ -486,18 +674,20 @@ public sealed class SimpleAgvInterface : IDisposable
     private void ThrowIfOwnWork(string what)
     {
         bool own = ReferenceEquals(Thread.CurrentThread, _worker);
-        if (!own && DriveTask.Current is { } current)
+        Action<DriveTask>? flow = DriveTask.FlowStartObserver;
+        if (!own && (DriveTask.Current is not null || flow is not null))
         {
+            DriveTask? current = DriveTask.Current;
             lock (_lock)
             {
-                own = _actionTasks.Contains(current);
+                own = (current is not null && _actionTasks.Contains(current)) || (flow is not null && ReferenceEquals(flow, _flowObserver));
             }
         }
 
         if (own)
         {
             throw new InvalidOperationException(
-                $"SimpleAgvInterface.{what}() was called from the queue's own work (an action, a Changed handler, or a DriveTask an action started), which would wait for itself forever. Queue the work instead, or wait from another thread.");
+                $"SimpleAgvInterface.{what}() was called from the queue's own work (an action or its asynchronous flow, a Changed handler, or a DriveTask an action started), which would wait for itself forever. Queue the work instead, or wait from another thread.");
         }
     }
 
@@ -508,6 +698,34 @@ public sealed class SimpleAgvInterface : IDisposable
         string reason;
         lock (_lock)
         {
+            _runningTask = task;
+            _actionTasks.Add(task);
+            abort = _abortRow;
+            reason = _stopReason;
+        }
+
+        if (abort)
+        {
+            task.StopCore(StopReason.StopRequested, reason);
+        }
+    }
+
+    /// <summary>
+    /// Called on whatever thread an asynchronous action's flow started a DriveTask on (other than the
+    /// queue's own, which <see cref="OnTaskStarted"/> covers): counted as the running action's task
+    /// while that action still runs.
+    /// </summary>
+    private void OnFlowTaskStarted(Action<DriveTask> observer, DriveTask task)
+    {
+        bool abort;
+        string reason;
+        lock (_lock)
+        {
+            if (!ReferenceEquals(_flowObserver, observer))
+            {
+                return; // a leftover of an action that has ended
+            }
+
             _runningTask = task;
             _actionTasks.Add(task);
             abort = _abortRow;

@@ -224,6 +224,20 @@ public sealed partial class DriveTask
     [ThreadStatic]
     internal static Action<DriveTask>? t_startObserver;
 
+    /// <summary>Told about DriveTasks started within an asynchronous queue action's flow, on any thread.</summary>
+    private static readonly AsyncLocal<Action<DriveTask>?> s_flowStartObserver = new();
+
+    /// <summary>
+    /// The observer that flows with the calling asynchronous code (an asynchronous queue action and its
+    /// continuations): told about every DriveTask started in that flow, except from a DriveTask's own
+    /// threads. <see cref="t_startObserver"/> of the starting thread comes first.
+    /// </summary>
+    internal static Action<DriveTask>? FlowStartObserver
+    {
+        get => s_flowStartObserver.Value;
+        set => s_flowStartObserver.Value = value;
+    }
+
     /// <summary>The pilot an unbound movement drives (set by the pilot layer's default pilot).</summary>
     internal static IDriveTaskListener? DefaultListener { get; set; }
 
@@ -442,7 +456,7 @@ public sealed partial class DriveTask
         IDriveTaskListener? listener = options.Listener ?? (movement as IDriveTaskBinding)?.Listener ?? DefaultListener;
         var task = new DriveTask(options, listener);
         task.Start(movement);
-        t_startObserver?.Invoke(task);
+        (t_startObserver ?? (Current is null ? s_flowStartObserver.Value : null))?.Invoke(task);
         return task;
     }
 
