@@ -469,9 +469,11 @@ public sealed class SimpleAgvInterface : IDisposable
     /// <summary>Sets the idle signal and completes the asynchronous waiters. Under <see cref="_lock"/>.</summary>
     private void SetIdleUnderLock()
     {
-        _idle.Set();
-        _idleWaiters?.TrySetResult(); // its continuations run asynchronously: never under this lock
+        // Completed first, so whoever WaitIdle() releases finds it completed too; its continuations
+        // run asynchronously, never under this lock.
+        _idleWaiters?.TrySetResult();
         _idleWaiters = null;
+        _idle.Set();
     }
 
     private void RunRow(QueueRowInfo row)

@@ -22,6 +22,9 @@ public abstract class DriveClock
     /// <summary>The default precise real-time clock: absolute-deadline sleep, no spin.</summary>
     public static DriveClock RealTime { get; } = new RealTimeClock(TimeSpan.Zero);
 
+    /// <summary>The shared <see cref="TimeProvider"/> view, made on first use.</summary>
+    private DriveClockTimeProvider? _timeProvider;
+
     private protected DriveClock()
     {
     }
@@ -55,6 +58,24 @@ public abstract class DriveClock
 
     /// <summary>How long before each deadline a real-time clock spins instead of sleeping; zero for a virtual clock.</summary>
     public virtual TimeSpan Spin => TimeSpan.Zero;
+
+    /// <summary>
+    /// This clock as a <see cref="TimeProvider"/>, for code that speaks <see cref="TimeProvider"/>:
+    /// timestamps in this clock's nanoseconds and, on a virtual clock, timers that fire when virtual
+    /// time reaches them (see <see cref="DriveClockTimeProvider"/>).
+    /// </summary>
+    /// <returns>The same view every call (one per clock).</returns>
+    public DriveClockTimeProvider AsTimeProvider()
+    {
+        DriveClockTimeProvider? view = Volatile.Read(ref _timeProvider);
+        if (view is null)
+        {
+            Interlocked.CompareExchange(ref _timeProvider, new DriveClockTimeProvider(this), null);
+            view = Volatile.Read(ref _timeProvider)!;
+        }
+
+        return view;
+    }
 
     /// <summary>Creates a signal that threads can wait for on this clock.</summary>
     /// <returns>A new signal, not set.</returns>

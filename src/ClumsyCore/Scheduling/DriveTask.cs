@@ -93,6 +93,12 @@ public sealed partial class DriveTask
     /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
     private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
 
+    /// <summary>The cancellable waits of <see cref="WaitAsync"/> still pending. Under <see cref="_lock"/>.</summary>
+    private List<CancellableWait>? _asyncWaiters;
+
+    /// <summary>Whether <see cref="_completion"/> has been completed and the waiters with it. Under <see cref="_lock"/>.</summary>
+    private bool _asyncWaitersClosed;
+
     /// <summary>The stop conditions, in registration order. Under <see cref="_lock"/>.</summary>
     private readonly List<ConditionEntry> _conditions = [];
 
@@ -495,7 +501,38 @@ public sealed partial class DriveTask
     /// </summary>
     /// <param name="cancellationToken">Abandons the wait.</param>
     /// <returns><see cref="stopped_reason"/>, or the exception <see cref="Wait()"/> would throw.</returns>
-    public Task<int> WaitAsync(CancellationToken cancellationToken = default) => _completion.Task.WaitAsync(cancellationToken);
+    /// <remarks>
+    /// The task is completed by the thread that ended the DriveTask, with or without a token (no hop
+    /// through the thread pool in between), and its continuations run asynchronously: on a
+    /// <see cref="VirtualClock"/> an awaiting queue action goes on at the virtual instant the task ended.
+    /// </remarks>
+    public Task<int> WaitAsync(CancellationToken cancellationToken = default)
+    {
+        Task<int> completion = _completion.Task;
+        if (!cancellationToken.CanBeCanceled || completion.IsCompleted)
+        {
+            return completion;
+        }
+
+        if (cancellationToken.IsCancellationRequested)
+        {
+            return Task.FromCanceled<int>(cancellationToken);
+        }
+
+        var waiter = new CancellableWait(this);
+        lock (_lock)
+        {
+            if (_asyncWaitersClosed)
+            {
+                return completion;
+            }
+
+            (_asyncWaiters ??= []).Add(waiter);
+        }
+
+        waiter.Register(cancellationToken);
+        return waiter.Task;
+    }
 
     /// <summary>Stops the task for <paramref name="reason"/>; used by the pilot (DriveStop, watchdog).</summary>
     /// <param name="reason">Why.</param>
@@ -830,6 +867,66 @@ public sealed partial class DriveTask
         catch (Exception ex)
         {
             _completion.TrySetException(ex);
+        }
+
+        List<CancellableWait>? waiters;
+        lock (_lock)
+        {
+            _asyncWaitersClosed = true;
+            waiters = _asyncWaiters;
+            _asyncWaiters = null;
+        }
+
+        if (waiters is not null)
+        {
+            foreach (CancellableWait w in waiters)
+            {
+                w.CompleteLike(_completion.Task);
+            }
+        }
+    }
+
+    /// <summary>One <see cref="WaitAsync"/> with a token: completed like the task's completion, or cancelled.</summary>
+    private sealed class CancellableWait(DriveTask owner)
+    {
+        /// <summary>The waiter's task.</summary>
+        private readonly TaskCompletionSource<int> _source = new(TaskCreationOptions.RunContinuationsAsynchronously);
+
+        /// <summary>The token's registration, disposed when the wait ends either way.</summary>
+        private CancellationTokenRegistration _registration;
+
+        public Task<int> Task => _source.Task;
+
+        /// <summary>Cancels the wait when <paramref name="token"/> is; outside the owner's lock.</summary>
+        public void Register(CancellationToken token)
+        {
+            _registration = token.UnsafeRegister(static (s, t) => ((CancellableWait)s!).Cancel(t), this);
+            if (_source.Task.IsCompleted)
+            {
+                _registration.Dispose(); // completed before the registration was stored
+            }
+        }
+
+        /// <summary>Ends the wait as <paramref name="completion"/> ended.</summary>
+        public void CompleteLike(Task<int> completion)
+        {
+            bool done = completion.IsFaulted
+                ? _source.TrySetException(completion.Exception!.InnerExceptions)
+                : _source.TrySetResult(completion.Result);
+            if (done)
+            {
+                _registration.Dispose();
+            }
+        }
+
+        private void Cancel(CancellationToken token)
+        {
+            lock (owner._lock)
+            {
+                owner._asyncWaiters?.Remove(this);
+            }
+
+            _source.TrySetCanceled(token);
         }
     }
 

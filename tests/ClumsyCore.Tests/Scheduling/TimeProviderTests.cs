@@ -1,0 +1,176 @@
+namespace ClumsyCore.Tests.Scheduling;
+
+/// <summary>The <see cref="TimeProvider"/> view of a <see cref="DriveClock"/>; virtual-clock cases are driven from the test thread.</summary>
+public sealed class TimeProviderTests
+{
+    private static readonly AsyncLocal<string?> s_flowing = new();
+
+    [Fact]
+    public void VirtualView_TimestampsAreTheClocksNanoseconds_AndUtcIsTheStartPlusVirtualTime()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        Assert.Same(time, vt.Clock.AsTimeProvider());
+        Assert.Same(vt.Clock, time.Clock);
+        Assert.Equal(1_000_000_000, time.TimestampFrequency);
+        Assert.Equal(DateTimeOffset.UnixEpoch, time.VirtualUtcStart);
+        Assert.Same(TimeZoneInfo.Utc, time.LocalTimeZone);
+
+        long t0 = time.GetTimestamp();
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(1500));
+        Assert.Equal(vt.Clock.Timestamp, time.GetTimestamp());
+        Assert.Equal(TimeSpan.FromMilliseconds(1500), time.GetElapsedTime(t0));
+        Assert.Equal(DateTimeOffset.UnixEpoch.AddMilliseconds(1500), time.GetUtcNow());
+
+        var start = new DateTimeOffset(2026, 3, 1, 8, 0, 0, TimeSpan.FromHours(1));
+        var own = new DriveClockTimeProvider(vt.Clock, start);
+        Assert.Equal(start.AddMilliseconds(1500), own.GetUtcNow());
+        Assert.Equal(TimeSpan.Zero, own.GetUtcNow().Offset);
+    }
+
+    [Fact]
+    public void RealTimeView_FollowsTheRealTimeClockAndTheSystemsUtc()
+    {
+        DriveClockTimeProvider time = DriveClock.RealTime.AsTimeProvider();
+        Assert.Null(time.VirtualUtcStart);
+        Assert.Equal(TimeProvider.System.LocalTimeZone, time.LocalTimeZone);
+        long before = DriveClock.RealTime.Timestamp;
+        long ts = time.GetTimestamp();
+        long after = DriveClock.RealTime.Timestamp;
+        Assert.InRange(ts, before, after);
+
+        DateTimeOffset utcBefore = TimeProvider.System.GetUtcNow();
+        DateTimeOffset utc = time.GetUtcNow();
+        DateTimeOffset utcAfter = TimeProvider.System.GetUtcNow();
+        Assert.InRange(utc, utcBefore, utcAfter);
+        Assert.Throws<ArgumentException>(() => new DriveClockTimeProvider(DriveClock.RealTime, DateTimeOffset.UnixEpoch));
+    }
+
+    [Fact]
+    public void RealTimeView_TimersAreTheSystems_AndFire()
+    {
+        using var fired = new ManualResetEventSlim();
+        using ITimer timer = DriveClock.RealTime.AsTimeProvider().CreateTimer(_ => fired.Set(), null, TimeSpan.FromMilliseconds(1), Timeout.InfiniteTimeSpan);
+        Assert.True(fired.Wait(TimeSpan.FromSeconds(30)));
+    }
+
+    [Fact]
+    public void VirtualTimer_FiresWhenVirtualTimeReachesIt_OnItsOwnParticipatingThread_ThenTheThreadLeaves()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var fired = new List<(long At, object? State, string? Thread)>();
+        using ITimer timer = time.CreateTimer(s => fired.Add((vt.Clock.Timestamp, s, Thread.CurrentThread.Name)), "state", TimeSpan.FromMilliseconds(250), Timeout.InfiniteTimeSpan);
+        Assert.Equal(1, time.PendingTimers);
+        Assert.Equal(2, vt.Clock.ParticipantCount); // the test and the timer thread
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(249));
+        Assert.Empty(fired);
+        vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+
+        Assert.Equal([(VirtualTime.Ms(250), (object?)"state", (string?)"DriveClockTimeProvider.Timers")], fired);
+        Assert.Equal(0, time.PendingTimers);
+        Assert.Equal(1, vt.Clock.ParticipantCount); // nothing pending: the timer thread is gone
+    }
+
+    [Fact]
+    public void PeriodicTimer_FiresEveryPeriodAfterItWasDue_ChangeAndDisposeTakeEffect()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var fired = new List<long>();
+        ITimer timer = time.CreateTimer(_ => fired.Add(vt.Clock.Timestamp), null, TimeSpan.FromMilliseconds(100), TimeSpan.FromMilliseconds(50));
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(275));
+        Assert.Equal([VirtualTime.Ms(100), VirtualTime.Ms(150), VirtualTime.Ms(200), VirtualTime.Ms(250)], fired);
+
+        Assert.True(timer.Change(TimeSpan.FromMilliseconds(500), Timeout.InfiniteTimeSpan)); // from now (275): once at 775
+        vt.Clock.Sleep(TimeSpan.FromSeconds(2));
+        Assert.Equal(VirtualTime.Ms(775), fired[^1]);
+        Assert.Equal(5, fired.Count);
+
+        Assert.True(timer.Change(TimeSpan.FromMilliseconds(10), TimeSpan.FromMilliseconds(10)));
+        Assert.True(timer.Change(Timeout.InfiniteTimeSpan, Timeout.InfiniteTimeSpan)); // disabled again
+        vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+        Assert.Equal(5, fired.Count);
+
+        Assert.True(timer.Change(TimeSpan.FromMilliseconds(10), TimeSpan.Zero)); // a zero period fires once
+        vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+        Assert.Equal(6, fired.Count);
+
+        Assert.True(timer.Change(TimeSpan.FromMilliseconds(10), TimeSpan.FromMilliseconds(10)));
+        timer.Dispose();
+        Assert.False(timer.Change(TimeSpan.Zero, Timeout.InfiniteTimeSpan));
+        vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+        Assert.Equal(6, fired.Count);
+        Assert.Equal(0, time.PendingTimers);
+    }
+
+    [Fact]
+    public void TimersDueAtTheSameInstant_FireInTheOrderTheyWereSet()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var order = new List<int>();
+        var timers = new List<ITimer>();
+        for (int i = 0; i < 5; i++)
+        {
+            int n = i;
+            timers.Add(time.CreateTimer(_ => order.Add(n), null, TimeSpan.FromMilliseconds(i % 2 == 0 ? 100 : 50), Timeout.InfiniteTimeSpan));
+        }
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(200));
+        Assert.Equal([1, 3, 0, 2, 4], order);
+        timers.ForEach(t => t.Dispose());
+    }
+
+    [Fact]
+    public void TaskDelay_CancellationAfter_AndPeriodicTimer_RunOnVirtualTime()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+
+        Task delay = Task.Delay(TimeSpan.FromSeconds(5), time);
+        using var cts = new CancellationTokenSource(TimeSpan.FromSeconds(2), time);
+        using var periodic = new PeriodicTimer(TimeSpan.FromSeconds(1), time);
+        ValueTask<bool> tick = periodic.WaitForNextTickAsync();
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(999));
+        Assert.False(tick.IsCompleted);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(2));
+        Assert.True(tick.IsCompleted);
+        Assert.False(cts.IsCancellationRequested);
+        vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+        Assert.True(cts.IsCancellationRequested);
+        Assert.False(delay.IsCompleted);
+        vt.Clock.Sleep(TimeSpan.FromSeconds(3));
+        Assert.True(delay.IsCompletedSuccessfully);
+        Assert.Equal(TimeSpan.FromMilliseconds(5001), vt.Clock.Now);
+    }
+
+    [Fact]
+    public void VirtualTimer_RunsItsCallbackInTheExecutionContextItWasCreatedIn()
+    {
+        using var vt = new VirtualTime();
+        string? seen = null;
+        s_flowing.Value = "created here";
+        using ITimer timer = vt.Clock.AsTimeProvider().CreateTimer(_ => seen = s_flowing.Value, null, TimeSpan.FromMilliseconds(1), Timeout.InfiniteTimeSpan);
+        s_flowing.Value = null;
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(2));
+        Assert.Equal("created here", seen);
+    }
+
+    [Fact]
+    public void CreateTimer_RefusesBadArguments()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        Assert.Throws<ArgumentNullException>(() => time.CreateTimer(null!, null, TimeSpan.Zero, TimeSpan.Zero));
+        Assert.Throws<ArgumentOutOfRangeException>(() => time.CreateTimer(_ => { }, null, TimeSpan.FromMilliseconds(-2), Timeout.InfiniteTimeSpan));
+        Assert.Throws<ArgumentOutOfRangeException>(() => time.CreateTimer(_ => { }, null, TimeSpan.Zero, TimeSpan.FromTicks(-1)));
+        Assert.Throws<ArgumentNullException>(() => new DriveClockTimeProvider(null!));
+        using ITimer t = time.CreateTimer(_ => { }, null, Timeout.InfiniteTimeSpan, Timeout.InfiniteTimeSpan);
+        Assert.Throws<ArgumentOutOfRangeException>(() => t.Change(TimeSpan.FromMilliseconds(-5), Timeout.InfiniteTimeSpan));
+        Assert.Equal(0, time.PendingTimers);
+    }
+}
