@@ -162,13 +162,20 @@ public sealed partial class DriveTask
         if (DriveTaskTelemetry.Ticks.Enabled)
         {
             // Guarded: with no listener, Add is not free, and it runs on every tick of every task.
-            DriveTaskTelemetry.Ticks.Add(1);
+            // The tags are the task's own array, made once: nothing here allocates.
+            DriveTaskTelemetry.Ticks.Add(1, _tags);
             listened = true;
         }
 
         if (k > 0 && DriveTaskTelemetry.Lateness.Enabled)
         {
-            DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e3);
+            DriveTaskTelemetry.Lateness.Record((start - deadline) / 1e9, _tags);
+            listened = true;
+        }
+
+        if (DriveTaskTelemetry.Duration.Enabled)
+        {
+            DriveTaskTelemetry.Duration.Record((end - start) / 1e9, _tags);
             listened = true;
         }
 
@@ -218,7 +225,7 @@ public sealed partial class DriveTask
     private void OnOverrun(long tick, long overByNs, long missedSlots, long now)
     {
         _hot.Stats.RecordOverrun(missedSlots);
-        DriveTaskTelemetry.Overruns.Add(1);
+        DriveTaskTelemetry.Overruns.Add(1, _tags);
         _overrunCount++;
         if (now - _lastOverrunLog >= OverrunLogIntervalNs || _lastOverrunLog == long.MinValue)
         {

@@ -57,6 +57,9 @@ public sealed partial class DriveTask
     /// <summary>Where to log.</summary>
     private readonly ILogger _logger;
 
+    /// <summary>The tags of this task's measurements (pilot, task name), made once so no tick allocates them.</summary>
+    private readonly KeyValuePair<string, object?>[] _tags;
+
     /// <summary>The priority the loop thread asks for.</summary>
     private readonly DriveThreadPriority _priorityAsked;
 
@@ -177,6 +180,7 @@ public sealed partial class DriveTask
         }
 
         _scheduler = options.Scheduler;
+        _tags = DriveTaskTelemetry.TagsFor(listener?.Name, options.Name);
         TimeSpan interval = options.Interval ?? TimeSpan.FromMilliseconds(Configuration.conf.DriveTaskInterval);
         if (interval < TimeSpan.FromMicroseconds(50) || interval > TimeSpan.FromSeconds(1))
         {
@@ -621,7 +625,7 @@ public sealed partial class DriveTask
             throw;
         }
 
-        DriveTaskTelemetry.TaskStarted();
+        DriveTaskTelemetry.TaskStarted(_tags);
         try
         {
             if (worker is not null)
@@ -647,7 +651,7 @@ public sealed partial class DriveTask
             _loopThread = null;
             s_running.TryRemove(enumerator, out _);
             _hot.State = (int)DriveTaskState.Ended;
-            DriveTaskTelemetry.TaskEnded(StopReason.Faulted);
+            DriveTaskTelemetry.TaskEnded(StopReason.Faulted, _tags);
             try
             {
                 _listener?.OnEnded(this);
@@ -856,7 +860,7 @@ public sealed partial class DriveTask
             detail = _detail;
         }
 
-        DriveTaskTelemetry.TaskEnded(reason);
+        DriveTaskTelemetry.TaskEnded(reason, _tags);
         long ticks = _hot.Stats.Ticks + Volatile.Read(ref _hot.ZeroTicks); // not a whole snapshot (its percentiles walk both histograms), for one number
         DriveTaskTelemetry.Ended(_logger, Name, reason, code, ticks, detail);
         _completed.Set();

@@ -10,6 +10,9 @@ internal interface IDriveTaskListener
     /// <summary>The clock DriveTasks on this listener run on.</summary>
     DriveClock Clock { get; }
 
+    /// <summary>The vehicle's name, for the tags of its tasks' measurements; null for none.</summary>
+    string? Name => null;
+
     /// <summary>A task is about to start; throw to refuse it (for example: the vehicle is already driven).</summary>
     void OnStarting(DriveTask task);
 
