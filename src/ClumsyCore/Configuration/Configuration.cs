@@ -252,10 +252,18 @@ public sealed class Configuration
         Invariant($"{IntervalKey}={_driveTaskInterval} ms, {TimeoutKey}={_driveTaskTimeout} ms, {SpeedKey}={_basicSpeed} mm/s");
 
     /// <summary>
-    /// Test hook: puts <paramref name="c"/> in force as <see cref="conf"/>.
+    /// Puts <paramref name="c"/> in force as <see cref="conf"/>, as <see cref="FromFile(string)"/> does with
+    /// the configuration it read: for example one that <see cref="Parse(string, string)"/> validated, or one
+    /// bound from a host's configuration (<c>Clumsy.Hosting</c>).
     /// </summary>
+    /// <param name="c">The configuration.</param>
+    /// <remarks>
+    /// May be called from any thread; the swap is atomic. DriveTasks already running keep the configuration they
+    /// started with; a running pilot's watchdog timeout follows the new one for tasks started afterwards.
+    /// </remarks>
+    /// <exception cref="ArgumentNullException"><paramref name="c"/> is <see langword="null"/>.</exception>
     /// <exception cref="ArgumentException"><paramref name="c"/> breaks the rule timeout &gt; interval.</exception>
-    internal static void Apply(Configuration c)
+    public static void Apply(Configuration c)
     {
         ArgumentNullException.ThrowIfNull(c);
         if (c._driveTaskTimeout <= c._driveTaskInterval)
