@@ -9,7 +9,7 @@ internal static partial class HostingLog
     [LoggerMessage(EventId = 301, Level = LogLevel.Information, Message = "Vehicle '{Vehicle}' started on the {ClockKind} clock: watchdog timeout {TimeoutMs} ms; configuration in force: {Configuration}.")]
     public static partial void Started(ILogger logger, string vehicle, string clockKind, double timeoutMs, Configuration configuration);
 
-    [LoggerMessage(EventId = 302, Level = LogLevel.Warning, Message = "Vehicle '{Vehicle}': {Why}; every drive zeroed, the queue stopped ({Skipped} waiting row(s) skipped).")]
+    [LoggerMessage(EventId = 302, Level = LogLevel.Information, Message = "Vehicle '{Vehicle}': {Why}; every drive zeroed, the queue stopped ({Skipped} waiting row(s) skipped).")]
     public static partial void ZeroedForShutdown(ILogger logger, string vehicle, string why, int skipped);
 
     [LoggerMessage(EventId = 303, Level = LogLevel.Error, Message = "Vehicle '{Vehicle}': drives failed to zero while the host was stopping; the others were zeroed.")]
