@@ -57,6 +57,9 @@ public sealed partial class DriveTask
     /// <summary>Where to log.</summary>
     private readonly ILogger _logger;
 
+    /// <summary>The tags of this task's measurements (pilot, task name), made once so no tick allocates them.</summary>
+    private readonly KeyValuePair<string, object?>[] _tags;
+
     /// <summary>The priority the loop thread asks for.</summary>
     private readonly DriveThreadPriority _priorityAsked;
 
@@ -92,6 +95,12 @@ public sealed partial class DriveTask
 
     /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
     private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
+
+    /// <summary>The cancellable waits of <see cref="WaitAsync"/> still pending. Under <see cref="_lock"/>.</summary>
+    private List<CancellableWait>? _asyncWaiters;
+
+    /// <summary>Whether <see cref="_completion"/> has been completed and the waiters with it. Under <see cref="_lock"/>.</summary>
+    private bool _asyncWaitersClosed;
 
     /// <summary>The stop conditions, in registration order. Under <see cref="_lock"/>.</summary>
     private readonly List<ConditionEntry> _conditions = [];
@@ -171,6 +180,7 @@ public sealed partial class DriveTask
         }
 
         _scheduler = options.Scheduler;
+        _tags = DriveTaskTelemetry.TagsFor(listener?.Name, options.Name);
         TimeSpan interval = options.Interval ?? TimeSpan.FromMilliseconds(Configuration.conf.DriveTaskInterval);
         if (interval < TimeSpan.FromMicroseconds(50) || interval > TimeSpan.FromSeconds(1))
         {
@@ -223,6 +233,20 @@ public sealed partial class DriveTask
     /// <summary>Told about every DriveTask started on this thread (the queue uses it to stop the running task).</summary>
     [ThreadStatic]
     internal static Action<DriveTask>? t_startObserver;
+
+    /// <summary>Told about DriveTasks started within an asynchronous queue action's flow, on any thread.</summary>
+    private static readonly AsyncLocal<Action<DriveTask>?> s_flowStartObserver = new();
+
+    /// <summary>
+    /// The observer that flows with the calling asynchronous code (an asynchronous queue action and its
+    /// continuations): told about every DriveTask started in that flow, except from a DriveTask's own
+    /// threads. <see cref="t_startObserver"/> of the starting thread comes first.
+    /// </summary>
+    internal static Action<DriveTask>? FlowStartObserver
+    {
+        get => s_flowStartObserver.Value;
+        set => s_flowStartObserver.Value = value;
+    }
 
     /// <summary>The pilot an unbound movement drives (set by the pilot layer's default pilot).</summary>
     internal static IDriveTaskListener? DefaultListener { get; set; }
@@ -442,7 +466,7 @@ public sealed partial class DriveTask
         IDriveTaskListener? listener = options.Listener ?? (movement as IDriveTaskBinding)?.Listener ?? DefaultListener;
         var task = new DriveTask(options, listener);
         task.Start(movement);
-        t_startObserver?.Invoke(task);
+        (t_startObserver ?? (Current is null ? s_flowStartObserver.Value : null))?.Invoke(task);
         return task;
     }
 
@@ -481,7 +505,38 @@ public sealed partial class DriveTask
     /// </summary>
     /// <param name="cancellationToken">Abandons the wait.</param>
     /// <returns><see cref="stopped_reason"/>, or the exception <see cref="Wait()"/> would throw.</returns>
-    public Task<int> WaitAsync(CancellationToken cancellationToken = default) => _completion.Task.WaitAsync(cancellationToken);
+    /// <remarks>
+    /// The task is completed by the thread that ended the DriveTask, with or without a token (no hop
+    /// through the thread pool in between), and its continuations run asynchronously: on a
+    /// <see cref="VirtualClock"/> an awaiting queue action goes on at the virtual instant the task ended.
+    /// </remarks>
+    public Task<int> WaitAsync(CancellationToken cancellationToken = default)
+    {
+        Task<int> completion = _completion.Task;
+        if (!cancellationToken.CanBeCanceled || completion.IsCompleted)
+        {
+            return completion;
+        }
+
+        if (cancellationToken.IsCancellationRequested)
+        {
+            return Task.FromCanceled<int>(cancellationToken);
+        }
+
+        var waiter = new CancellableWait(this);
+        lock (_lock)
+        {
+            if (_asyncWaitersClosed)
+            {
+                return completion;
+            }
+
+            (_asyncWaiters ??= []).Add(waiter);
+        }
+
+        waiter.Register(cancellationToken);
+        return waiter.Task;
+    }
 
     /// <summary>Stops the task for <paramref name="reason"/>; used by the pilot (DriveStop, watchdog).</summary>
     /// <param name="reason">Why.</param>
@@ -570,7 +625,7 @@ public sealed partial class DriveTask
             throw;
         }
 
-        DriveTaskTelemetry.TaskStarted();
+        DriveTaskTelemetry.TaskStarted(_tags);
         try
         {
             if (worker is not null)
@@ -596,7 +651,7 @@ public sealed partial class DriveTask
             _loopThread = null;
             s_running.TryRemove(enumerator, out _);
             _hot.State = (int)DriveTaskState.Ended;
-            DriveTaskTelemetry.TaskEnded(StopReason.Faulted);
+            DriveTaskTelemetry.TaskEnded(StopReason.Faulted, _tags);
             try
             {
                 _listener?.OnEnded(this);
@@ -805,7 +860,7 @@ public sealed partial class DriveTask
             detail = _detail;
         }
 
-        DriveTaskTelemetry.TaskEnded(reason);
+        DriveTaskTelemetry.TaskEnded(reason, _tags);
         long ticks = _hot.Stats.Ticks + Volatile.Read(ref _hot.ZeroTicks); // not a whole snapshot (its percentiles walk both histograms), for one number
         DriveTaskTelemetry.Ended(_logger, Name, reason, code, ticks, detail);
         _completed.Set();
@@ -816,6 +871,66 @@ public sealed partial class DriveTask
         catch (Exception ex)
         {
             _completion.TrySetException(ex);
+        }
+
+        List<CancellableWait>? waiters;
+        lock (_lock)
+        {
+            _asyncWaitersClosed = true;
+            waiters = _asyncWaiters;
+            _asyncWaiters = null;
+        }
+
+        if (waiters is not null)
+        {
+            foreach (CancellableWait w in waiters)
+            {
+                w.CompleteLike(_completion.Task);
+            }
+        }
+    }
+
+    /// <summary>One <see cref="WaitAsync"/> with a token: completed like the task's completion, or cancelled.</summary>
+    private sealed class CancellableWait(DriveTask owner)
+    {
+        /// <summary>The waiter's task.</summary>
+        private readonly TaskCompletionSource<int> _source = new(TaskCreationOptions.RunContinuationsAsynchronously);
+
+        /// <summary>The token's registration, disposed when the wait ends either way.</summary>
+        private CancellationTokenRegistration _registration;
+
+        public Task<int> Task => _source.Task;
+
+        /// <summary>Cancels the wait when <paramref name="token"/> is; outside the owner's lock.</summary>
+        public void Register(CancellationToken token)
+        {
+            _registration = token.UnsafeRegister(static (s, t) => ((CancellableWait)s!).Cancel(t), this);
+            if (_source.Task.IsCompleted)
+            {
+                _registration.Dispose(); // completed before the registration was stored
+            }
+        }
+
+        /// <summary>Ends the wait as <paramref name="completion"/> ended.</summary>
+        public void CompleteLike(Task<int> completion)
+        {
+            bool done = completion.IsFaulted
+                ? _source.TrySetException(completion.Exception!.InnerExceptions)
+                : _source.TrySetResult(completion.Result);
+            if (done)
+            {
+                _registration.Dispose();
+            }
+        }
+
+        private void Cancel(CancellationToken token)
+        {
+            lock (owner._lock)
+            {
+                owner._asyncWaiters?.Remove(this);
+            }
+
+            _source.TrySetCanceled(token);
         }
     }
 
