@@ -79,9 +79,12 @@ public sealed class HostingTests : IDisposable
         vehicle.Queue.Queue("drives", async ct =>
         {
             ct.Register(() => zeroWhenCancelled = pilot.DObject.IsZero);
-            DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(DriveForever(pilot)), new DriveTaskOptions { Name = "forever" });
+            DriveTask.WaitDriveTaskBegin(pilot.Bind(DriveForever(pilot)), new DriveTaskOptions { Name = "forever" });
             driving.Set();
-            await task.WaitAsync(ct);
+
+            // Not the task: the host's DriveStop ends that at once, and the action could then end with it
+            // before the queue is stopped. Waiting on the token alone, only the queue's Stop() ends it.
+            await Task.Delay(Timeout.Infinite, ct);
         });
         vehicle.Queue.Queue("never", () => throw new InvalidOperationException("must not run"));
         Assert.True(driving.Wait(TimeSpan.FromSeconds(60)));
