@@ -53,6 +53,9 @@ namespace Clumsy.Sim;
 /// inside the corridor of the vehicle's width, or infinity when none is within range, and
 /// <c>Valid = false</c> while <see cref="SensorFailed"/> is set. <see cref="ReadSteeringAngle"/> is the
 /// steering motor's angle (the wheel's, but for the backlash).</para>
+/// <para><b>Other vehicles.</b> On a <see cref="SimulatedFloor"/>, the others' bodies are obstacles too:
+/// the sensor sees them, and touching one is a collision (<see cref="Collided"/>,
+/// <see cref="MinObstacleClearance"/>).</para>
 /// <para><b>Threads.</b> Every member is thread-safe (one private lock; the readers are called from
 /// the DriveTask's loop thread, its condition thread and the watchdog).</para>
 /// </remarks>
@@ -114,6 +117,18 @@ public sealed class SimulatedVehicle : PilotBase
 
     /// <summary>The localisation's fixes and jumps; null with <see cref="SimulatedVehicleOptions.LocalizationRate"/> 0.</summary>
     private readonly Localization? _localization;
+
+    /// <summary>Guards the pose published to the floor; a leaf lock, never held while taking another.</summary>
+    private readonly Lock _publishLock = new();
+
+    /// <summary>The floor the vehicle shares with others, or null.</summary>
+    private volatile SimulatedFloor? _floor;
+
+    /// <summary>The true pose last published to the floor. Under <see cref="_publishLock"/>.</summary>
+    private (double X, double Y, double Heading) _published;
+
+    /// <summary>The least clearance another vehicle on the floor measured to this one, mm. Under <see cref="_publishLock"/>.</summary>
+    private double _struckClearance = double.PositiveInfinity;
 
     /// <summary>Creates the vehicle at the options' start pose, standing still, and adds its drive "wheel".</summary>
     /// <param name="name">A name for logs and errors.</param>
@@ -181,7 +196,7 @@ public sealed class SimulatedVehicle : PilotBase
     /// <summary>The distance the reference point (rear-axle centre) has travelled, mm, either way.</summary>
     public double Odometer => Snapshot().Odometer;
 
-    /// <summary>Whether the footprint (a rectangle: rear overhang + wheelbase + front overhang by the width) has ever touched or overlapped an obstacle.</summary>
+    /// <summary>Whether the footprint (a rectangle: rear overhang + wheelbase + front overhang by the width) has ever touched or overlapped an obstacle or, on a <see cref="SimulatedFloor"/>, another vehicle (whichever of the two moved into the other).</summary>
     public bool Collided
     {
         get
@@ -189,7 +204,7 @@ public sealed class SimulatedVehicle : PilotBase
             lock (_lock)
             {
                 AdvanceTo(Clock.Timestamp);
-                return _collided;
+                return _collided || StruckClearance <= 0;
             }
         }
     }
@@ -205,7 +220,7 @@ public sealed class SimulatedVehicle : PilotBase
             lock (_lock)
             {
                 AdvanceTo(Clock.Timestamp);
-                return _minClearance;
+                return Math.Min(_minClearance, StruckClearance);
             }
         }
     }
@@ -221,6 +236,9 @@ public sealed class SimulatedVehicle : PilotBase
             }
         }
     }
+
+    /// <summary>The floor this vehicle shares with other vehicles (<see cref="SimulatedFloor.Add"/>), or null.</summary>
+    public SimulatedFloor? Floor => _floor;
 
     /// <summary>Simulates a failed obstacle sensor: while true, <see cref="ReadObstacle"/> returns <c>Valid = false</c>.</summary>
     public bool SensorFailed
@@ -404,6 +422,64 @@ public sealed class SimulatedVehicle : PilotBase
         }
     }
 
+    /// <summary>Joins a floor (called by <see cref="SimulatedFloor.Add"/> under the floor's lock).</summary>
+    internal void JoinFloor(SimulatedFloor floor)
+    {
+        lock (_lock)
+        {
+            if (_floor is not null)
+            {
+                throw new InvalidOperationException($"Vehicle '{Name}' is already on a floor; a vehicle can be on one floor only.");
+            }
+
+            AdvanceTo(Clock.Timestamp);
+            _floor = floor;
+            Publish();
+        }
+    }
+
+    /// <summary>The true pose this vehicle last published to its floor.</summary>
+    internal (double X, double Y, double Heading) PublishedPose
+    {
+        get
+        {
+            lock (_publishLock)
+            {
+                return _published;
+            }
+        }
+    }
+
+    /// <summary>The least clearance other vehicles measured to this one (a standing vehicle that is hit does not step its own physics).</summary>
+    private double StruckClearance
+    {
+        get
+        {
+            lock (_publishLock)
+            {
+                return _struckClearance;
+            }
+        }
+    }
+
+    /// <summary>Another vehicle measured this clearance to this one's body.</summary>
+    private void Struck(double clearance)
+    {
+        lock (_publishLock)
+        {
+            _struckClearance = Math.Min(_struckClearance, clearance);
+        }
+    }
+
+    /// <summary>Publishes the committed state's pose to the floor. Under <see cref="_lock"/>.</summary>
+    private void Publish()
+    {
+        lock (_publishLock)
+        {
+            _published = (_state.X, _state.Y, _state.Heading);
+        }
+    }
+
     /// <summary>Checks the options before the base constructor starts the watchdog.</summary>
     private static DriveClock CheckOptions(DriveClock clock, SimulatedVehicleOptions? options)
     {
@@ -425,7 +501,8 @@ public sealed class SimulatedVehicle : PilotBase
 
         (double cmdV, double cmdA) = _wheel.Read();
         long steps = (now - _time) / _stepNs;
-        bool watch = _obstacles.Count > 0;
+        SimulatedFloor? floor = _floor;
+        bool watch = _obstacles.Count > 0 || floor?.Snapshot.Length > 1;
         for (long i = 0; i < steps; i++)
         {
             if (AtRest(_state, cmdV, cmdA))
@@ -433,7 +510,7 @@ public sealed class SimulatedVehicle : PilotBase
                 long end = _time + ((steps - i) * _stepNs);
                 _localization?.Rest(_state, _time, end);
                 _time = end;
-                return;
+                break;
             }
 
             _state = Step(_state, cmdV, cmdA, _stepS, _speedBlend, _steerBlend);
@@ -444,6 +521,11 @@ public sealed class SimulatedVehicle : PilotBase
             }
 
             _localization?.Moved(_state, _time);
+        }
+
+        if (floor is not null)
+        {
+            Publish();
         }
     }
 
@@ -561,6 +643,38 @@ public sealed class SimulatedVehicle : PilotBase
                 _collided = true;
             }
         }
+
+        if (_floor is not { } floor)
+        {
+            return;
+        }
+
+        Span<double> mx = stackalloc double[4];
+        Span<double> my = stackalloc double[4];
+        Span<double> ox = stackalloc double[4];
+        Span<double> oy = stackalloc double[4];
+        Footprint.Corners(s.X, s.Y, s.Heading, o, mx, my);
+        foreach (SimulatedVehicle other in floor.Snapshot)
+        {
+            if (ReferenceEquals(other, this))
+            {
+                continue;
+            }
+
+            (double x, double y, double h) = other.PublishedPose;
+            Footprint.Corners(x, y, h, other.Options, ox, oy);
+            double clearance = Footprint.Clearance(mx, my, ox, oy);
+            other.Struck(clearance);
+            if (clearance < _minClearance)
+            {
+                _minClearance = clearance;
+            }
+
+            if (clearance <= 0)
+            {
+                _collided = true;
+            }
+        }
     }
 
     /// <summary>Distance from the body's front (or rear) to the nearest obstacle surface inside the corridor, mm; infinity if none. Under the lock.</summary>
@@ -597,6 +711,24 @@ public sealed class SimulatedVehicle : PilotBase
             }
 
             best = Math.Min(best, Math.Max(0, ahead - reach - origin));
+        }
+
+        if (_floor is { } floor)
+        {
+            // The other vehicles on the floor, by their bodies.
+            Span<double> ox = stackalloc double[4];
+            Span<double> oy = stackalloc double[4];
+            foreach (SimulatedVehicle other in floor.Snapshot)
+            {
+                if (ReferenceEquals(other, this))
+                {
+                    continue;
+                }
+
+                (double x, double y, double h) = other.PublishedPose;
+                Footprint.Corners(x, y, h, other.Options, ox, oy);
+                best = Math.Min(best, Footprint.AheadInCorridor(s.X, s.Y, cos, sin, origin, half, backward, ox, oy));
+            }
         }
 
         return best;
