@@ -241,6 +241,39 @@ public sealed class VehicleTests
     }
 
     [Fact]
+    public void NewBaseRequest_IsSetNearTheEndOfTheBaseWithAHorizon_AndClearedByAnUpdate()
+    {
+        using var h = new VehicleHarness();
+        // Base n0 → n1 → n2 (8 m), horizon n3; the request distance is 3 m of base left.
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, 3, 0, (0, 0), (4, 0), (8, 0), (12, 0)));
+        Assert.False(h.Now.NewBaseRequest);
+        h.RunUntil(s => s.NewBaseRequest == true, 60);
+        double x = h.Sim.TruePose.X;
+        Assert.InRange(x, 4900, 5300); // 3 m before n2, give or take a monitor interval's travel
+        Assert.Equal("n1", h.Now.LastNodeId);
+
+        Assert.Equal(OrderOutcome.Updated, h.Vehicle.ReceiveOrder(Orders.Line("o1", 1, 2, 2, (8, 0), (12, 0))).Outcome);
+        Assert.False(h.Now.NewBaseRequest); // the whole order is released now: nothing to ask for
+        h.RunUntil(s => s.LastNodeId == "n3" && !s.Driving, 60);
+        Assert.False(h.Now.NewBaseRequest);
+    }
+
+    [Fact]
+    public void DistanceSinceLastNode_GrowsAlongAnEdge_AndStartsAgainAtEachNode()
+    {
+        using var h = new VehicleHarness();
+        h.Vehicle.ReceiveOrder(Orders.Line("o1", 0, (0, 0), (3, 0), (6, 0)));
+        Assert.Equal(0, h.Now.DistanceSinceLastNode);
+        h.RunUntil(s => s.LastNodeId == "n0" && s.DistanceSinceLastNode > 1.5, 60);
+        Assert.InRange(h.Now.DistanceSinceLastNode!.Value, 1.5, 1.7);
+        Assert.InRange(h.Sim.TruePose.X, 1400, 1700);
+        h.RunUntil(s => s.LastNodeId == "n1", 60);
+        Assert.InRange(h.Now.DistanceSinceLastNode!.Value, 0, 0.2);
+        h.RunUntil(s => s.LastNodeId == "n2" && !s.Driving, 60);
+        Assert.InRange(h.Now.DistanceSinceLastNode!.Value, 0, 0.1);
+    }
+
+    [Fact]
     public void EdgeMaxSpeed_LimitsTheSpeed()
     {
         using var h = new VehicleHarness();

@@ -80,6 +80,12 @@ public sealed class Vda5050Vehicle : IDisposable
     private bool _stopRequestedByUs;
     private bool _clearing;
     private Vda5050Error? _fieldViolation;
+
+    /// <summary>The state's <c>newBaseRequest</c>, as the monitor last found it. Under the lock.</summary>
+    private bool _newBaseRequest;
+
+    /// <summary>How far the vehicle has moved (by its odometry, else its pose) since the last node it traversed, mm. Under the lock.</summary>
+    private double _distanceSinceLastNode;
     private bool _pauseRequested;
     private bool _paused;
     private bool _halted;
@@ -223,12 +229,15 @@ public sealed class Vda5050Vehicle : IDisposable
                     _actionStates.RemoveAll(a => a.ActionStatus is ActionStatus.Finished or ActionStatus.Failed);
                     _actions.Announce(order.Nodes, _actionStates);
                     _actions.Trigger(order.Nodes[0]); // reached on acceptance
+                    _distanceSinceLastNode = 0;
+                    _newBaseRequest = NewBaseRequestLocked();
                     _wake.Set();
                     break;
                 case OrderOutcome.Updated:
                     _warnings.Clear();
                     _actions.Forget(horizonActions, _actionStates); // the old horizon is gone
                     _actions.Announce(order.Nodes.Skip(1), _actionStates); // the stitching node keeps its first actions
+                    _newBaseRequest = NewBaseRequestLocked(); // more base released: no longer asked for
                     _wake.Set();
                     break;
                 case OrderOutcome.Rejected:
@@ -496,6 +505,7 @@ public sealed class Vda5050Vehicle : IDisposable
                 if (Options.Capabilities.IsWithin(plan.To.NodePosition!, pose))
                 {
                     _actions.Trigger(_book.TraverseNext()); // §6.10.2: the node's actions start when it is traversed
+                    _distanceSinceLastNode = 0;
                     StepActionsLocked();
                 }
                 else
@@ -640,11 +650,15 @@ public sealed class Vda5050Vehicle : IDisposable
                 bool changed;
                 lock (_lock)
                 {
+                    _distanceSinceLastNode += Math.Sqrt((dx * dx) + (dy * dy));
+                    bool request = NewBaseRequestLocked();
+                    changed = request != _newBaseRequest;
+                    _newBaseRequest = request;
                     _velocity = new Velocity { Vx = Units.ToMetres(vx), Vy = Units.ToMetres(vy), Omega = omega };
                     bool moving = Math.Sqrt((vx * vx) + (vy * vy)) > Options.StandstillSpeed || Math.Abs(omega) > Options.StandstillTurnRate;
                     bool wasDriving = DrivingLocked;
                     _moving = moving;
-                    changed = wasDriving != DrivingLocked;
+                    changed |= wasDriving != DrivingLocked;
                     changed |= CompleteStandstillActionsLocked();
                     changed |= StepActionsLocked(); // NONE actions end while the vehicle drives
                 }
@@ -659,6 +673,39 @@ public sealed class Vda5050Vehicle : IDisposable
         {
             _monitorExited.Set();
         }
+    }
+
+    /// <summary>
+    /// Whether to ask for a new base: driving an order with an unreleased horizon, with at most
+    /// <see cref="Vda5050VehicleOptions.NewBaseRequestDistance"/> of released base left, measured
+    /// straight from the vehicle to the next node and from node to node. Under the lock.
+    /// </summary>
+    private bool NewBaseRequestLocked()
+    {
+        IReadOnlyList<Node> nodes = _book.Nodes;
+        if (Options.NewBaseRequestDistance <= 0 || nodes.Count == 0 || !nodes[0].Released || nodes[^1].Released)
+        {
+            return false; // no base left to drive, or no horizon to release
+        }
+
+        Pose p = _pilot.ReadPose();
+        double left = 0;
+        double x = p.X;
+        double y = p.Y;
+        foreach (Node n in nodes)
+        {
+            if (!n.Released || n.NodePosition is not { } np)
+            {
+                break;
+            }
+
+            double nx = Units.ToMillimetres(np.X);
+            double ny = Units.ToMillimetres(np.Y);
+            left += Math.Sqrt(((nx - x) * (nx - x)) + ((ny - y) * (ny - y)));
+            (x, y) = (nx, ny);
+        }
+
+        return left <= Options.NewBaseRequestDistance;
     }
 
     /// <summary>Ends the node actions that are due and starts those that may start. Under the lock.</summary>
@@ -792,6 +839,8 @@ public sealed class Vda5050Vehicle : IDisposable
             EdgeStates = _book.Edges.Select(e => new EdgeState { EdgeId = e.EdgeId, SequenceId = e.SequenceId, EdgeDescription = e.EdgeDescription, Released = e.Released, Trajectory = EdgeTrajectory.Copy(e.Trajectory) }).ToList(),
             Driving = DrivingLocked,
             Paused = _paused,
+            NewBaseRequest = _newBaseRequest,
+            DistanceSinceLastNode = Units.ToMetres(_distanceSinceLastNode),
             AgvPosition = p.IsFinite
                 ? new AgvPosition { X = Units.ToMetres(p.X), Y = Units.ToMetres(p.Y), Theta = Units.NormalizeAngle(p.Heading), MapId = Options.Capabilities.MapId, PositionInitialized = true }
                 : new AgvPosition { MapId = Options.Capabilities.MapId, PositionInitialized = false },

@@ -34,6 +34,13 @@ public sealed record Vda5050VehicleOptions
     /// <summary>How often the pose is sampled for <c>velocity</c> and <c>driving</c>. Default 50 ms; 5 ms – 1 s.</summary>
     public TimeSpan MonitorInterval { get; init; } = TimeSpan.FromMilliseconds(50);
 
+    /// <summary>
+    /// The state's <c>newBaseRequest</c> turns true when the vehicle drives with an unreleased horizon
+    /// ahead and at most this distance of released base left (straight from node to node), mm: the
+    /// master's cue to release more before the vehicle slows for the decision point. Default 3000; 0 – 1e6 (0: never).
+    /// </summary>
+    public double NewBaseRequestDistance { get; init; } = 3000;
+
     /// <summary>Below this speed (mm/s) and <see cref="StandstillTurnRate"/> the vehicle counts as standing. Default 5.</summary>
     public double StandstillSpeed { get; init; } = 5;
 
@@ -83,6 +90,11 @@ public sealed record Vda5050VehicleOptions
         if (MonitorInterval < TimeSpan.FromMilliseconds(5) || MonitorInterval > TimeSpan.FromSeconds(1))
         {
             throw new ArgumentException($"MonitorInterval must be between 5 ms and 1 s; it is {MonitorInterval}.", nameof(MonitorInterval));
+        }
+
+        if (!(NewBaseRequestDistance >= 0 && NewBaseRequestDistance <= 1e6))
+        {
+            throw new ArgumentException($"NewBaseRequestDistance must be between 0 and 1e6 mm; it is {NewBaseRequestDistance}.", nameof(NewBaseRequestDistance));
         }
 
         if (!(StandstillSpeed > 0) || !(StandstillTurnRate > 0))
