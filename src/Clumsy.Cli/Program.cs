@@ -2,7 +2,7 @@ using Clumsy.Sim.Cli;
 
 namespace Clumsy.Sim;
 
-/// <summary>The mission runner's entry point: <c>dotnet run --project src/Clumsy.Sim -- [--mission FILE] [--virtual-time] [--seed N] [--out DIR]</c>.</summary>
+/// <summary>The mission runner's entry point: <c>dotnet run --project src/Clumsy.Cli -- [--mission FILE] [--virtual-time] [--seed N] [--out DIR]</c>.</summary>
 internal static class Program
 {
     /// <summary>Runs the mission the command line names (by default the embedded warehouse loop, in real time).</summary>

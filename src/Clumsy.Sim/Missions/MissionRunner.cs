@@ -5,7 +5,7 @@ using ClumsyCore;
 namespace Clumsy.Sim.Missions;
 
 /// <summary>
-/// Runs a mission on a simulated vehicle — what <c>dotnet run --project src/Clumsy.Sim</c> does:
+/// Runs a mission on a simulated vehicle — what <c>dotnet run --project src/Clumsy.Cli</c> (the <c>clumsy</c> tool) does:
 /// reads and checks the mission file, builds the world (vehicle, obstacles with their times), queues
 /// its rows on a <see cref="SimpleAgvInterface"/>, shows progress while they run, then prints a summary
 /// (rows, tick statistics) and writes <c>trajectory.png</c>, <c>timing.png</c> and <c>run.jsonl</c>.
