@@ -30,8 +30,9 @@ public sealed partial class PackageTests(PackedFeed feed, ITestOutputHelper log)
         }
 
         Assert.Equal(feed.SourceProjects.Count, feed.Nupkgs.Count);
-        Assert.StartsWith("0.", feed.Version, StringComparison.Ordinal);
-        Assert.EndsWith("-" + feed.VersionSuffix, feed.Version, StringComparison.Ordinal);
+        // The one place the version comes from: VersionPrefix in the root Directory.Build.props.
+        string prefix = XDocument.Load(Path.Combine(feed.RepoRoot, "Directory.Build.props")).Descendants("VersionPrefix").Single().Value;
+        Assert.Equal($"{prefix}-{feed.VersionSuffix}", feed.Version);
         string readme = File.ReadAllText(Path.Combine(feed.RepoRoot, "README.md"));
         foreach (string nupkg in feed.Nupkgs)
         {
