@@ -11,7 +11,8 @@ namespace Clumsy.Sim.Cli;
 /// for every vehicle and exit 0. Options: <c>--broker-port N</c> (the embedded broker, default 1883),
 /// <c>--broker mqtt://[user:password@]HOST:PORT</c> (an external broker; <c>mqtts://</c> for TLS),
 /// <c>--vehicles N</c> (serials sim1…simN, default 3), <c>--serials a,b</c>, <c>--manufacturer</c>,
-/// <c>--interface</c>, <c>--protocol-version</c>, <c>--watchdog-ms</c>.
+/// <c>--interface</c>, <c>--protocol-version</c>, <c>--watchdog-ms</c>, <c>--map FILE</c> (start poses
+/// and map id; <see cref="FleetMap"/>).
 /// </summary>
 internal static class FleetCli
 {
@@ -38,19 +39,42 @@ internal static class FleetCli
                 r.AddError("--watchdog-ms must be between 1 and 60000.");
             }
         });
+        var map = new Option<FileInfo?>("--map") { Description = "Start poses and the map id: { \"mapId\": …, \"vehicles\": [ { \"serial\", \"x\", \"y\", \"theta\" } ] } in m and rad. Default: vehicle i at (0, 3·(i−1)) m heading +x; the serials are the map's unless --serials or --vehicles is given.", HelpName = "FILE" };
         var command = new Command("fleet", "Runs simulated VDA 5050 vehicles on an MQTT broker (the embedded one unless --broker) until Ctrl-C or SIGTERM; then publishes OFFLINE for every vehicle and exits 0.");
-        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog })
+        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog, map })
         {
             command.Options.Add(o);
         }
 
         command.SetAction(parsed =>
         {
+            FleetMap? startMap = null;
+            if (parsed.GetValue(map) is FileInfo mapFile)
+            {
+                try
+                {
+                    startMap = FleetMap.Load(mapFile.FullName);
+                }
+                catch (FormatException e)
+                {
+                    error.WriteLine($"fleet: --map {e.Message}");
+                    return MissionCli.UsageError;
+                }
+            }
+
             int n = parsed.GetValue(vehicles);
             string? list = parsed.GetValue(serials);
+            bool countGiven = parsed.GetResult(vehicles) is { Implicit: false };
             IReadOnlyList<string> names = list is not null
                 ? list.Split(',', StringSplitOptions.RemoveEmptyEntries | StringSplitOptions.TrimEntries)
-                : Enumerable.Range(1, Math.Max(n, 0)).Select(i => string.Create(CultureInfo.InvariantCulture, $"sim{i}")).ToList();
+                : startMap is not null && !countGiven
+                    ? [.. startMap.Starts.Select(s => s.Serial)]
+                    : Enumerable.Range(1, Math.Max(n, 0)).Select(i => string.Create(CultureInfo.InvariantCulture, $"sim{i}")).ToList();
+            if (startMap is not null && names.FirstOrDefault(s => startMap.Starts.All(x => x.Serial != s)) is string missing)
+            {
+                error.WriteLine($"fleet: --map {parsed.GetValue(map)!.FullName}: the map has no start pose for vehicle '{missing}'.");
+                return MissionCli.UsageError;
+            }
             if (names.Count == 0)
             {
                 error.WriteLine("fleet: no vehicles (--vehicles must be at least 1, or give --serials).");
@@ -66,6 +90,7 @@ internal static class FleetCli
                 Broker = parsed.GetValue(broker),
                 BrokerPort = parsed.GetValue(brokerPort),
                 WatchdogTimeout = parsed.GetValue(watchdog) is int ms ? TimeSpan.FromMilliseconds(ms) : null,
+                Map = startMap,
             };
             return Run(options, output, error, cancellation);
         });

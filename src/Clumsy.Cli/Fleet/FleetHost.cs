@@ -33,12 +33,16 @@ internal sealed record FleetOptions
 
     /// <summary>The map every vehicle is on.</summary>
     public string MapId { get; init; } = "map";
+
+    /// <summary>Start poses by serial (<c>--map</c>); null: vehicle i at (0, 3·(i−1)) m heading +x.</summary>
+    public FleetMap? Map { get; init; }
 }
 
 /// <summary>
 /// A fleet of simulated VDA 5050 vehicles on one MQTT broker (the embedded MQTTnet broker on
-/// 127.0.0.1, or an external one): vehicle i starts at (0, 3·(i−1)) m heading +x, each with its
-/// own MQTT client and last will. Disposing publishes OFFLINE for every vehicle, then stops them.
+/// 127.0.0.1, or an external one): vehicle i starts at (0, 3·(i−1)) m heading +x (or where the map
+/// puts it), each with its own MQTT client and last will, all on one <see cref="SimulatedFloor"/>, so
+/// they see each other as obstacles. Disposing publishes OFFLINE for every vehicle, then stops them.
 /// </summary>
 /// <remarks>
 /// <para>The embedded broker is stopped only after it has seen every vehicle disconnect: a
@@ -53,6 +57,9 @@ internal sealed class FleetHost : IAsyncDisposable
     private static readonly TimeSpan DisconnectSeenTimeout = TimeSpan.FromSeconds(5);
 
     private readonly List<(SimulatedVehicle Sim, Vda5050Vehicle Vehicle, Vda5050MqttClient Mqtt)> _members = [];
+
+    /// <summary>The floor the vehicles share: each sees the others with its obstacle sensor.</summary>
+    private readonly SimulatedFloor _floor = new();
     private readonly ConcurrentDictionary<string, TaskCompletionSource> _leaving = new(StringComparer.Ordinal);
     private MqttServer? _server;
 
@@ -187,7 +194,15 @@ internal sealed class FleetHost : IAsyncDisposable
         for (int i = 0; i < Options.Serials.Count; i++)
         {
             string serial = Options.Serials[i];
-            var sim = new SimulatedVehicle(serial, DriveClock.RealTime, new SimulatedVehicleOptions { StartX = 0, StartY = 3000 * i, StartHeading = 0, Seed = i });
+            FleetStart start = Options.Map?.StartOf(serial) ?? new FleetStart(serial, 0, 3 * i, 0);
+            var sim = new SimulatedVehicle(serial, DriveClock.RealTime, new SimulatedVehicleOptions
+            {
+                StartX = start.X * 1000,
+                StartY = start.Y * 1000,
+                StartHeading = start.Theta,
+                Seed = i,
+            });
+            _floor.Add(sim);
             if (Options.WatchdogTimeout is { } timeout)
             {
                 sim.Timeout = timeout;
@@ -197,7 +212,7 @@ internal sealed class FleetHost : IAsyncDisposable
             {
                 Manufacturer = Options.Manufacturer,
                 SerialNumber = serial,
-                Capabilities = new VehicleCapabilities { MapId = Options.MapId },
+                Capabilities = new VehicleCapabilities { MapId = Options.Map?.MapId ?? Options.MapId },
             });
             var mqtt = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions
             {
