@@ -307,21 +307,7 @@ public sealed class SimulatedVehicle : PilotBase
                 return _lastPoseReading;
             }
 
-            double x = s.X;
-            double y = s.Y;
-            double h = s.Heading;
-            if (Options.PoseNoise > 0)
-            {
-                x += Options.PoseNoise * _poseNoise.Next();
-                y += Options.PoseNoise * _poseNoise.Next();
-            }
-
-            if (Options.HeadingNoise > 0)
-            {
-                h += Options.HeadingNoise * _poseNoise.Next();
-            }
-
-            _lastPoseReading = new Pose(x, y, Wrap(h), now);
+            _lastPoseReading = Noisy(Options, _poseNoise, s.X, s.Y, s.Heading, now);
             return _lastPoseReading;
         }
     }
@@ -485,6 +471,23 @@ public sealed class SimulatedVehicle : PilotBase
     {
         (options ?? SimulatedVehicleOptions.Default).ThrowIfInvalid();
         return clock;
+    }
+
+    /// <summary>A pose plus the options' Gaussian noise on each coordinate and the heading (drawn in that order), heading wrapped.</summary>
+    private static Pose Noisy(SimulatedVehicleOptions o, Gaussian noise, double x, double y, double heading, long timestamp)
+    {
+        if (o.PoseNoise > 0)
+        {
+            x += o.PoseNoise * noise.Next();
+            y += o.PoseNoise * noise.Next();
+        }
+
+        if (o.HeadingNoise > 0)
+        {
+            heading += o.HeadingNoise * noise.Next();
+        }
+
+        return new Pose(x, y, Wrap(heading), timestamp);
     }
 
     private static double Blend(double h, double lag) => lag > 0 ? -double.ExpM1(-h / lag) : 1;
@@ -862,20 +865,7 @@ public sealed class SimulatedVehicle : PilotBase
             }
 #pragma warning restore CA5394
 
-            double x = s.X + _offsetX;
-            double y = s.Y + _offsetY;
-            double h = s.Heading;
-            if (_o.PoseNoise > 0)
-            {
-                x += _o.PoseNoise * _noise.Next();
-                y += _o.PoseNoise * _noise.Next();
-            }
-
-            if (_o.HeadingNoise > 0)
-            {
-                h += _o.HeadingNoise * _noise.Next();
-            }
-
+            Pose fix = Noisy(_o, _noise, s.X + _offsetX, s.Y + _offsetY, s.Heading, at);
             long report = _origin + (_k * _periodNs);
             if (_pendingCount == _pending.Length)
             {
@@ -883,7 +873,7 @@ public sealed class SimulatedVehicle : PilotBase
                 _pendingCount--;
             }
 
-            _pending[(_head + _pendingCount) % _pending.Length] = (new Pose(x, y, Wrap(h), at), report);
+            _pending[(_head + _pendingCount) % _pending.Length] = (fix, report);
             _pendingCount++;
             _k++;
         }

@@ -22,7 +22,12 @@ public sealed class RealTimeTests(ITestOutputHelper output)
             basespeed = 500,
         }.Follow());
 
-        vehicle.Clock.Sleep(Sim.Ms(300));
+        // Real time on a loaded machine: wait (bounded) for the vehicle to come to rest, not a fixed time.
+        for (int i = 0; i < 60 && vehicle.ActualSpeed != 0; i++)
+        {
+            vehicle.Clock.Sleep(Sim.Ms(50));
+        }
+
         Pose end = vehicle.TruePose;
         output.WriteLine(FormattableString.Invariant($"end ({end.X:0.0}, {end.Y:0.0}) after {(end.Timestamp - t0) / 1e9:0.00} s"));
         Assert.Equal(0, r);
