@@ -1,4 +1,7 @@
 using System.Buffers;
+using System.Net.Security;
+using System.Security.Authentication;
+using System.Security.Cryptography.X509Certificates;
 using MQTTnet;
 using MQTTnet.Protocol;
 
@@ -19,7 +22,13 @@ namespace Clumsy.Vda5050;
 /// timestamps in UTC that never go backwards, the configured protocol version.</para>
 /// <para>A lost broker is reconnected with backoff (<see cref="Vda5050MqttOptions.ReconnectDelayMin"/>
 /// doubling up to <see cref="Vda5050MqttOptions.ReconnectDelayMax"/>): the will is set again, ONLINE
-/// published again, the topics subscribed again. Not yet: TLS with a private CA.</para>
+/// published again, the topics subscribed again.</para>
+/// <para><b>TLS</b> (<see cref="Vda5050MqttOptions.UseTls"/>): the broker's certificate is checked as
+/// the platform checks it (chain to a trusted root, name matching <see cref="Vda5050MqttOptions.Host"/>),
+/// with the CA of <see cref="Vda5050MqttOptions.CaCertificateFile"/> as the only root when one is given.
+/// A certificate that fails is refused, never accepted anyway; <see cref="StartAsync"/> then throws an
+/// <see cref="AuthenticationException"/> that says why. No message or exception of this client holds
+/// the password.</para>
 /// <para><b>Threads.</b> <see cref="StartAsync"/> and <see cref="DisposeAsync"/> once each, from
 /// any thread. Messages are handed to the vehicle on MQTTnet's receive thread; publishing runs on
 /// one background task, so the vehicle's threads never wait for the network.</para>
@@ -31,6 +40,8 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     private readonly HeaderStamper _stamper;
     private readonly SemaphoreSlim _stateDirty = new(0, 1);
     private readonly CancellationTokenSource _stop = new();
+    private readonly X509Certificate2Collection? _trustChain;
+    private volatile string? _certificateProblem;
     private Task _publisher = Task.CompletedTask;
     private Task _visualizer = Task.CompletedTask;
     private Task _reconnect = Task.CompletedTask;
@@ -43,12 +54,14 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     /// <summary>Creates the client; nothing is connected until <see cref="StartAsync"/>.</summary>
     /// <param name="vehicle">The vehicle.</param>
     /// <param name="options">The broker and topics.</param>
-    /// <exception cref="ArgumentException">An option is out of range.</exception>
+    /// <exception cref="ArgumentException">An option is out of range, or the CA certificate file is
+    /// missing, unreadable or holds no certificate (the message names the file).</exception>
     public Vda5050MqttClient(Vda5050Vehicle vehicle, Vda5050MqttOptions options)
     {
         ArgumentNullException.ThrowIfNull(vehicle);
         ArgumentNullException.ThrowIfNull(options);
         options.ThrowIfInvalid();
+        _trustChain = options.LoadCaCertificates();
         _vehicle = vehicle;
         Options = options;
         _stamper = new HeaderStamper(vehicle.Options.Manufacturer, vehicle.Options.SerialNumber, options.ProtocolVersion);
@@ -81,6 +94,8 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     /// <param name="cancellationToken">Abandons the connection attempt.</param>
     /// <returns>When connected and subscribed.</returns>
     /// <exception cref="InvalidOperationException">Started before.</exception>
+    /// <exception cref="AuthenticationException">TLS: the broker's certificate was refused; the message says why
+    /// (e.g. an untrusted root: give the private CA with <see cref="Vda5050MqttOptions.CaCertificateFile"/>).</exception>
     public async Task StartAsync(CancellationToken cancellationToken = default)
     {
         if (Interlocked.Exchange(ref _started, 1) != 0)
@@ -121,10 +136,30 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
 
         if (Options.UseTls)
         {
-            b = b.WithTlsOptions(o => o.UseTls());
+            b = b.WithTlsOptions(o =>
+            {
+                o.UseTls().WithTargetHost(Options.Host).WithCertificateValidationHandler(ValidateBrokerCertificate);
+                if (_trustChain is not null)
+                {
+                    // MQTTnet makes these the custom roots of the chain policy (X509ChainTrustMode.CustomRootTrust).
+                    o.WithTrustChain(_trustChain);
+                }
+            });
         }
 
-        await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
+        _certificateProblem = null;
+        try
+        {
+            await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
+        }
+        catch (Exception e) when (_certificateProblem is { } problem && e is not OperationCanceledException)
+        {
+            string advice = Options.CaCertificateFile is { } ca
+                ? $"It must chain to the CA in '{ca}' and name the host '{Options.Host}'."
+                : "If the broker's certificate comes from a private CA, give that CA's certificate (PEM) with Vda5050MqttOptions.CaCertificateFile (--ca FILE).";
+            throw new AuthenticationException($"TLS to the broker {Options.Host}:{Options.Port} failed: its certificate is not trusted: {problem}. {advice}", e);
+        }
+
         MqttClientSubscribeOptions subscribe = new MqttClientSubscribeOptionsBuilder()
             .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.OrderTopic)).WithAtMostOnceQoS())
             .WithTopicFilter(f => f.WithTopic(Topic(Vda5050Json.InstantActionsTopic)).WithAtMostOnceQoS())
@@ -133,6 +168,41 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         await PublishStamped("connection", online, MqttQualityOfServiceLevel.AtLeastOnce, retain: true, ct).ConfigureAwait(false);
         await Publish("factsheet", _vehicle.GetFactsheet(), MqttQualityOfServiceLevel.AtMostOnce, retain: true, ct).ConfigureAwait(false);
         OnStateChanged(this, null);
+    }
+
+    /// <summary>
+    /// The platform's verdict, unchanged (so validation stays what it is; the CA file, when given,
+    /// is already the chain's only root): a certificate with any error is refused. Only the reason
+    /// is kept, for the exception <see cref="ConnectOnceAsync"/> throws.
+    /// </summary>
+    private bool ValidateBrokerCertificate(MqttClientCertificateValidationEventArgs e)
+    {
+        if (e.SslPolicyErrors == SslPolicyErrors.None)
+        {
+            return true;
+        }
+
+        var reasons = new List<string>();
+        if (e.SslPolicyErrors.HasFlag(SslPolicyErrors.RemoteCertificateNotAvailable))
+        {
+            reasons.Add("the broker sent no certificate");
+        }
+
+        if (e.SslPolicyErrors.HasFlag(SslPolicyErrors.RemoteCertificateNameMismatch))
+        {
+            reasons.Add($"it is not issued for the host '{Options.Host}'");
+        }
+
+        if (e.SslPolicyErrors.HasFlag(SslPolicyErrors.RemoteCertificateChainErrors))
+        {
+            IEnumerable<string> status = e.Chain?.ChainStatus.Where(c => c.Status != X509ChainStatusFlags.NoError)
+                .Select(c => $"{c.Status} ({c.StatusInformation.Trim()})") ?? [];
+            reasons.Add($"its chain is not valid: {string.Join(", ", status.DefaultIfEmpty("no detail"))}");
+        }
+
+        string subject = e.Certificate is { } c ? $" (subject '{c.Subject}', issuer '{c.Issuer}')" : "";
+        _certificateProblem = string.Join("; ", reasons) + subject;
+        return false;
     }
 
     /// <summary>
@@ -215,6 +285,10 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         _client.Dispose();
         _stop.Dispose();
         _stateDirty.Dispose();
+        foreach (X509Certificate2 c in _trustChain ?? [])
+        {
+            c.Dispose();
+        }
     }
 
     private Task PublishConnection(ConnectionState state, CancellationToken ct) =>

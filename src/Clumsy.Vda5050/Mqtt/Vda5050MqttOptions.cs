@@ -1,7 +1,21 @@
+using System.Globalization;
+using System.Security.Cryptography;
+using System.Security.Cryptography.X509Certificates;
+using System.Text;
+
 namespace Clumsy.Vda5050;
 
 /// <summary>How a vehicle reaches its broker and names its topics (§6.2, §6.3).</summary>
-/// <remarks><b>Threads.</b> Immutable once made; any thread. <see cref="Password"/> is never logged nor published.</remarks>
+/// <remarks>
+/// <para><b>TLS.</b> With <see cref="UseTls"/> (<c>mqtts://</c>, see <see cref="FromBrokerUri"/>) the
+/// broker's certificate is validated as usual: against the machine's trusted roots, and its name
+/// against <see cref="Host"/>. A broker whose certificate comes from a private CA is trusted through
+/// <see cref="CaCertificateFile"/> (<see cref="WithCaCertificateFile"/>, the CLI's <c>--ca FILE</c>);
+/// then that CA, and only it, is the root of trust, and the name is still checked. Validation is
+/// never switched off.</para>
+/// <para><b>Threads.</b> Immutable once made; any thread. <see cref="Password"/> is never logged nor
+/// published, and <see cref="ToString"/> shows it as <c>***</c>.</para>
+/// </remarks>
 public sealed record Vda5050MqttOptions
 {
     /// <summary>The broker's host name or address. Default 127.0.0.1.</summary>
@@ -43,7 +57,156 @@ public sealed record Vda5050MqttOptions
     /// <summary>The MQTT client id; null for <c>manufacturer-serialNumber</c>.</summary>
     public string? ClientId { get; init; }
 
-    /// <summary>Throws when an option is out of range.</summary>
+    /// <summary>
+    /// A PEM file with the certificate(s) of a private CA (<c>-----BEGIN CERTIFICATE-----</c>
+    /// blocks), or null for the machine's trusted roots. When set, the broker's certificate must
+    /// chain to one of these (and to nothing else: they replace the machine's roots for this
+    /// connection), and its name must still match <see cref="Host"/>. Needs <see cref="UseTls"/>.
+    /// The file is read when the client is made (<see cref="LoadCaCertificates"/>).
+    /// </summary>
+    public string? CaCertificateFile { get; init; }
+
+    /// <summary>
+    /// These options with <see cref="CaCertificateFile"/> set to <paramref name="path"/>, after
+    /// checking that the file can be read and holds at least one PEM certificate; what a command
+    /// line's <c>--ca FILE</c> calls. TLS must be on (<c>mqtts://</c>): a CA for a plain
+    /// connection would be ignored, so it is refused.
+    /// </summary>
+    /// <param name="path">The PEM file of the CA.</param>
+    /// <returns>A copy of these options with the CA file.</returns>
+    /// <exception cref="ArgumentException">TLS is off, or the file is missing, unreadable or holds
+    /// no certificate; the message names the file and says which.</exception>
+    public Vda5050MqttOptions WithCaCertificateFile(string path)
+    {
+        ArgumentException.ThrowIfNullOrWhiteSpace(path);
+        Vda5050MqttOptions o = this with { CaCertificateFile = path };
+        o.ThrowIfTlsOptionsInvalid();
+        DisposeAll(o.LoadCaCertificates()!);
+        return o;
+    }
+
+    /// <summary>
+    /// Options for the broker of a URI: <c>mqtt://[user[:password]@]host[:port]</c> (port 1883 by
+    /// default) or <c>mqtts://…</c> for TLS (port 8883 by default); user and password may be
+    /// percent-encoded. The other options keep their defaults; set them with <c>with</c>.
+    /// </summary>
+    /// <param name="broker">The broker's URI.</param>
+    /// <returns>The options: host, port, TLS, user name and password.</returns>
+    /// <exception cref="ArgumentException">Not an <c>mqtt</c> or <c>mqtts</c> URI with a host. The message never holds the password.</exception>
+    public static Vda5050MqttOptions FromBrokerUri(Uri broker)
+    {
+        ArgumentNullException.ThrowIfNull(broker);
+        if (!broker.IsAbsoluteUri || broker.Scheme is not ("mqtt" or "mqtts") || broker.Host.Length == 0)
+        {
+            // Not the URI itself: it may hold a password.
+            throw new ArgumentException("The broker must be mqtt://[user:password@]HOST[:PORT] or mqtts://…; the URI given is not.", nameof(broker));
+        }
+
+        bool tls = broker.Scheme == "mqtts";
+        string? user = null;
+        string? password = null;
+        if (broker.UserInfo.Length > 0)
+        {
+            string[] parts = broker.UserInfo.Split(':', 2);
+            user = Uri.UnescapeDataString(parts[0]);
+            password = parts.Length > 1 ? Uri.UnescapeDataString(parts[1]) : null;
+        }
+
+        return new Vda5050MqttOptions
+        {
+            Host = broker.IdnHost.Trim('[', ']'),
+            Port = broker.Port > 0 ? broker.Port : tls ? 8883 : 1883,
+            UseTls = tls,
+            Username = user,
+            Password = password,
+        };
+    }
+
+    /// <summary>
+    /// Reads the certificates of <see cref="CaCertificateFile"/>; null when it is not set. The
+    /// caller owns (and disposes) the collection's certificates.
+    /// </summary>
+    /// <returns>The certificates, at least one; or null.</returns>
+    /// <exception cref="ArgumentException">The file is missing, unreadable, or holds no PEM
+    /// certificate (or a broken one); the message names the file.</exception>
+    public X509Certificate2Collection? LoadCaCertificates()
+    {
+        if (CaCertificateFile is not { } path)
+        {
+            return null;
+        }
+
+        const string Name = nameof(CaCertificateFile);
+        if (Directory.Exists(path))
+        {
+            throw new ArgumentException($"The CA certificate file '{path}' is a directory; give the PEM file of the CA.", Name);
+        }
+
+        string text;
+        try
+        {
+            text = File.ReadAllText(path);
+        }
+        catch (FileNotFoundException e)
+        {
+            throw new ArgumentException($"The CA certificate file '{path}' does not exist.", Name, e);
+        }
+        catch (DirectoryNotFoundException e)
+        {
+            throw new ArgumentException($"The CA certificate file '{path}' does not exist (nor its directory).", Name, e);
+        }
+        catch (Exception e) when (e is IOException or UnauthorizedAccessException or NotSupportedException or ArgumentException)
+        {
+            throw new ArgumentException($"The CA certificate file '{path}' cannot be read: {e.Message}", Name, e);
+        }
+
+        var certificates = new X509Certificate2Collection();
+        try
+        {
+            certificates.ImportFromPem(text);
+        }
+        catch (CryptographicException e)
+        {
+            DisposeAll(certificates);
+            throw new ArgumentException($"The CA certificate file '{path}' holds a PEM certificate that cannot be decoded: {e.Message}", Name, e);
+        }
+
+        if (certificates.Count == 0)
+        {
+            throw new ArgumentException($"The CA certificate file '{path}' holds no certificate: expected PEM, one or more '-----BEGIN CERTIFICATE-----' blocks.", Name);
+        }
+
+        return certificates;
+    }
+
+    /// <summary>Shows every option but the password, which is <c>***</c> when set.</summary>
+    /// <returns>e.g. <c>Vda5050MqttOptions { Host = broker, Port = 8883, UseTls = True, Username = agv, Password = ***, … }</c>.</returns>
+    public override string ToString()
+    {
+        var b = new StringBuilder("Vda5050MqttOptions { ");
+        b.Append(CultureInfo.InvariantCulture, $"Host = {Host}, Port = {Port}, UseTls = {UseTls}, Username = {Username}, Password = {(Password is null ? "" : "***")}, ");
+        b.Append(CultureInfo.InvariantCulture, $"CaCertificateFile = {CaCertificateFile}, InterfaceName = {InterfaceName}, MajorVersion = {MajorVersion}, ProtocolVersion = {ProtocolVersion}, ");
+        b.Append(CultureInfo.InvariantCulture, $"StateInterval = {StateInterval}, VisualizationInterval = {VisualizationInterval}, ReconnectDelayMin = {ReconnectDelayMin}, ReconnectDelayMax = {ReconnectDelayMax}, ClientId = {ClientId} }}");
+        return b.ToString();
+    }
+
+    private static void DisposeAll(X509Certificate2Collection certificates)
+    {
+        foreach (X509Certificate2 c in certificates)
+        {
+            c.Dispose();
+        }
+    }
+
+    private void ThrowIfTlsOptionsInvalid()
+    {
+        if (CaCertificateFile is not null && !UseTls)
+        {
+            throw new ArgumentException($"CaCertificateFile '{CaCertificateFile}' is set but TLS is off: a private CA needs mqtts:// (UseTls).", nameof(CaCertificateFile));
+        }
+    }
+
+    /// <summary>Throws when an option is out of range (the CA file itself is read by <see cref="LoadCaCertificates"/>).</summary>
     /// <exception cref="ArgumentException">The message names the option.</exception>
     public void ThrowIfInvalid()
     {
@@ -75,5 +238,7 @@ public sealed record Vda5050MqttOptions
         {
             throw new ArgumentException($"VisualizationInterval must be at least 10 ms; it is {VisualizationInterval}.", nameof(VisualizationInterval));
         }
+
+        ThrowIfTlsOptionsInvalid();
     }
 }
