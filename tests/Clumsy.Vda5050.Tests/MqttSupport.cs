@@ -62,7 +62,11 @@ internal sealed class Observer : IAsyncDisposable
 
     public IReadOnlyList<Seen> Seen => [.. _seen];
 
-    public static async Task<Observer> ConnectAsync(int port, string filter)
+    public static Task<Observer> ConnectAsync(int port, string filter) =>
+        ConnectAsync(new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", port).WithClientId($"observer-{Guid.NewGuid():N}").Build(), filter);
+
+    /// <summary>Connects with the given options (e.g. TLS and credentials) and subscribes to <paramref name="filter"/>.</summary>
+    public static async Task<Observer> ConnectAsync(MqttClientOptions options, string filter)
     {
         var o = new Observer();
         o._client.ApplicationMessageReceivedAsync += e =>
@@ -70,7 +74,7 @@ internal sealed class Observer : IAsyncDisposable
             o._seen.Enqueue(new Seen(e.ApplicationMessage.Topic, Encoding.UTF8.GetString(e.ApplicationMessage.Payload.ToArray()), e.ApplicationMessage.Retain, e.ApplicationMessage.QualityOfServiceLevel));
             return Task.CompletedTask;
         };
-        await o._client.ConnectAsync(new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", port).WithClientId($"observer-{Guid.NewGuid():N}").Build());
+        await o._client.ConnectAsync(options);
         await o._client.SubscribeAsync(new MqttClientSubscribeOptionsBuilder().WithTopicFilter(f => f.WithTopic(filter).WithAtLeastOnceQoS()).Build());
         return o;
     }

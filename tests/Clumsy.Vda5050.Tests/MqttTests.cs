@@ -22,7 +22,7 @@ public sealed class MqttTests
     private static JsonNode Json(Seen s) => JsonNode.Parse(s.Payload)!;
 
     /// <summary>Every message is valid against its schema; per topic, headerIds count up by 1 and timestamps never go backwards.</summary>
-    private static void AssertWellFormed(IReadOnlyList<Seen> seen, string version = "2.1.0")
+    internal static void AssertWellFormed(IReadOnlyList<Seen> seen, string version = "2.1.0")
     {
         foreach (IGrouping<string, Seen> topic in seen.Where(s => s.Last is not ("order" or "instantActions")).GroupBy(s => s.Last))
         {

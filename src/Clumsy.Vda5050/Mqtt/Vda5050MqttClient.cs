@@ -3,6 +3,7 @@ using System.Net.Security;
 using System.Security.Authentication;
 using System.Security.Cryptography.X509Certificates;
 using MQTTnet;
+using MQTTnet.Adapter;
 using MQTTnet.Protocol;
 
 namespace Clumsy.Vda5050;
@@ -94,6 +95,7 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
     /// <param name="cancellationToken">Abandons the connection attempt.</param>
     /// <returns>When connected and subscribed.</returns>
     /// <exception cref="InvalidOperationException">Started before.</exception>
+    /// <exception cref="MqttConnectingFailedException">The broker refused the connection (e.g. a wrong user name or password); the message says which refusal, never the credentials.</exception>
     /// <exception cref="AuthenticationException">TLS: the broker's certificate was refused; the message says why
     /// (e.g. an untrusted root: give the private CA with <see cref="Vda5050MqttOptions.CaCertificateFile"/>).</exception>
     public async Task StartAsync(CancellationToken cancellationToken = default)
@@ -148,9 +150,10 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         }
 
         _certificateProblem = null;
+        MqttClientConnectResult result;
         try
         {
-            await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
+            result = await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
         }
         catch (Exception e) when (_certificateProblem is { } problem && e is not OperationCanceledException)
         {
@@ -158,6 +161,19 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
                 ? $"It must chain to the CA in '{ca}' and name the host '{Options.Host}'."
                 : "If the broker's certificate comes from a private CA, give that CA's certificate (PEM) with Vda5050MqttOptions.CaCertificateFile (--ca FILE).";
             throw new AuthenticationException($"TLS to the broker {Options.Host}:{Options.Port} failed: its certificate is not trusted: {problem}. {advice}", e);
+        }
+
+        if (result.ResultCode != MqttClientConnectResultCode.Success)
+        {
+            // MQTTnet 5 returns a refusal instead of throwing; subscribing next would only say "not connected".
+            // Neither the user name nor the password goes into the message.
+            string reason = string.IsNullOrEmpty(result.ReasonString) ? "" : $" ({result.ReasonString})";
+            string hint = result.ResultCode is MqttClientConnectResultCode.BadUserNameOrPassword or MqttClientConnectResultCode.NotAuthorized
+                ? Options.Username is null
+                    ? " It wants a user name and password: mqtts://user:password@host:port."
+                    : " Check the user name and password given for it."
+                : "";
+            throw new MqttConnectingFailedException($"The broker {Options.Host}:{Options.Port} refused the connection of client '{ClientId}': {result.ResultCode}{reason}.{hint}", null);
         }
 
         MqttClientSubscribeOptions subscribe = new MqttClientSubscribeOptionsBuilder()
@@ -195,9 +211,11 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
 
         if (e.SslPolicyErrors.HasFlag(SslPolicyErrors.RemoteCertificateChainErrors))
         {
-            IEnumerable<string> status = e.Chain?.ChainStatus.Where(c => c.Status != X509ChainStatusFlags.NoError)
-                .Select(c => $"{c.Status} ({c.StatusInformation.Trim()})") ?? [];
-            reasons.Add($"its chain is not valid: {string.Join(", ", status.DefaultIfEmpty("no detail"))}");
+            // An untrusted chain also has no revocation data: name what is wrong first, revocation only when it is all.
+            X509ChainStatus[] status = e.Chain?.ChainStatus.Where(c => c.Status != X509ChainStatusFlags.NoError).ToArray() ?? [];
+            X509ChainStatus[] main = status.Where(c => c.Status is not (X509ChainStatusFlags.RevocationStatusUnknown or X509ChainStatusFlags.OfflineRevocation)).ToArray();
+            IEnumerable<string> shown = (main.Length > 0 ? main : status).Select(c => $"{c.Status} ({c.StatusInformation.Trim()})");
+            reasons.Add($"its chain is not valid: {string.Join(", ", shown.DefaultIfEmpty("no detail"))}");
         }
 
         string subject = e.Certificate is { } c ? $" (subject '{c.Subject}', issuer '{c.Issuer}')" : "";
