@@ -208,6 +208,33 @@ public sealed class MosquittoTests : IDisposable
         });
     }
 
+    [Fact]
+    public async Task Tls_APrivateCaWhoseIntermediatePublishesNoCrl_IsRefusedForRevocation_UnlessRevocationIsNotChecked()
+    {
+        MosquittoTls tls = TestCertificates.Write(_directory, "chain", intermediate: true);
+        using Mosquitto broker = await Mosquitto.StartAsync(tls, ("agv", _password));
+        await WithBrokerLog(broker, async () =>
+        {
+            using Vda5050Vehicle vehicle = NewVehicle(out SimulatedVehicle sim);
+            using (sim)
+            {
+                Vda5050MqttOptions options = Vda5050MqttOptions.FromBrokerUri(BrokerUri(broker, _password)).WithCaCertificateFile(tls.CaFile);
+                AuthenticationException revocation = await RefusedAsync<AuthenticationException>(vehicle, options);
+                Assert.Contains("RevocationStatusUnknown", revocation.Message, StringComparison.Ordinal);
+                Assert.Contains("CheckCertificateRevocation = false", revocation.Message, StringComparison.Ordinal);
+                AssertNoPassword(revocation.ToString(), "the exception");
+
+                // Knowingly without the revocation check: the chain to the CA, the dates and the name still hold.
+                await using var client = new Vda5050MqttClient(vehicle, options with { CheckCertificateRevocation = false });
+                await client.StartAsync(Bounded().Token);
+                await using Observer master = await Observer.ConnectAsync(TlsMaster(broker, tls.CaFile, _password, checkRevocation: false), Prefix + "connection");
+                Seen online = await master.WaitFor(s => s.Last == "connection", Wait);
+                Assert.Equal("ONLINE", (string?)Json(online)["connectionState"]);
+                AssertNoPassword(broker.Log, "mosquitto's log");
+            }
+        });
+    }
+
     /// <summary>A client with <paramref name="options"/> must fail to start with <typeparamref name="T"/>; it is disposed after.</summary>
     private static async Task<T> RefusedAsync<T>(Vda5050Vehicle vehicle, Vda5050MqttOptions options)
         where T : Exception
@@ -226,7 +253,7 @@ public sealed class MosquittoTests : IDisposable
     private static Uri BrokerUri(Mosquitto broker, string password) =>
         new($"mqtts://agv:{Uri.EscapeDataString(password)}@127.0.0.1:{broker.Port}");
 
-    private static MqttClientOptions TlsMaster(Mosquitto broker, string caFile, string password)
+    private static MqttClientOptions TlsMaster(Mosquitto broker, string caFile, string password, bool checkRevocation = true)
     {
         var ca = new X509Certificate2Collection();
         ca.ImportFromPemFile(caFile);
@@ -234,7 +261,7 @@ public sealed class MosquittoTests : IDisposable
             .WithTcpServer("127.0.0.1", broker.Port)
             .WithClientId($"master-{Guid.NewGuid():N}")
             .WithCredentials("agv", password)
-            .WithTlsOptions(o => o.UseTls().WithTargetHost("127.0.0.1").WithTrustChain(ca))
+            .WithTlsOptions(o => o.UseTls().WithTargetHost("127.0.0.1").WithTrustChain(ca).WithRevocationMode(checkRevocation ? X509RevocationMode.Online : X509RevocationMode.NoCheck))
             .Build();
     }
 

@@ -48,6 +48,7 @@ public sealed class MqttOptionsTests : IDisposable
         Assert.Contains("Password = ***", text, StringComparison.Ordinal);
         Assert.Contains("Username = agv", text, StringComparison.Ordinal);
         Assert.Contains("Host = broker", text, StringComparison.Ordinal);
+        Assert.Contains("CheckCertificateRevocation = True", text, StringComparison.Ordinal);
         Assert.Contains("Password = ,", new Vda5050MqttOptions().ToString(), StringComparison.Ordinal);
     }
 

@@ -141,6 +141,11 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
             b = b.WithTlsOptions(o =>
             {
                 o.UseTls().WithTargetHost(Options.Host).WithCertificateValidationHandler(ValidateBrokerCertificate);
+                if (!Options.CheckCertificateRevocation)
+                {
+                    o.WithRevocationMode(X509RevocationMode.NoCheck);
+                }
+
                 if (_trustChain is not null)
                 {
                     // MQTTnet makes these the custom roots of the chain policy (X509ChainTrustMode.CustomRootTrust).
@@ -216,6 +221,10 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
             X509ChainStatus[] main = status.Where(c => c.Status is not (X509ChainStatusFlags.RevocationStatusUnknown or X509ChainStatusFlags.OfflineRevocation)).ToArray();
             IEnumerable<string> shown = (main.Length > 0 ? main : status).Select(c => $"{c.Status} ({c.StatusInformation.Trim()})");
             reasons.Add($"its chain is not valid: {string.Join(", ", shown.DefaultIfEmpty("no detail"))}");
+            if (main.Length == 0 && status.Length > 0)
+            {
+                reasons.Add("no revocation list (CRL) of the chain could be read; a private CA that publishes none needs Vda5050MqttOptions.CheckCertificateRevocation = false");
+            }
         }
 
         string subject = e.Certificate is { } c ? $" (subject '{c.Subject}', issuer '{c.Issuer}')" : "";

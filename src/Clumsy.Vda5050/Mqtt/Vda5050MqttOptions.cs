@@ -67,6 +67,14 @@ public sealed record Vda5050MqttOptions
     public string? CaCertificateFile { get; init; }
 
     /// <summary>
+    /// Whether TLS checks that no certificate of the broker's chain is revoked (online, from the CRLs the
+    /// certificates name; the broker's own certificate may name none). Default true. A private CA with an
+    /// intermediate that publishes no CRL fails this check (the refusal says so): only then, and knowingly,
+    /// set it false; the chain, the dates and the name are still checked. The CLI has no flag for it yet.
+    /// </summary>
+    public bool CheckCertificateRevocation { get; init; } = true;
+
+    /// <summary>
     /// These options with <see cref="CaCertificateFile"/> set to <paramref name="path"/>, after
     /// checking that the file can be read and holds at least one PEM certificate; what a command
     /// line's <c>--ca FILE</c> calls. TLS must be on (<c>mqtts://</c>): a CA for a plain
@@ -185,7 +193,7 @@ public sealed record Vda5050MqttOptions
     {
         var b = new StringBuilder("Vda5050MqttOptions { ");
         b.Append(CultureInfo.InvariantCulture, $"Host = {Host}, Port = {Port}, UseTls = {UseTls}, Username = {Username}, Password = {(Password is null ? "" : "***")}, ");
-        b.Append(CultureInfo.InvariantCulture, $"CaCertificateFile = {CaCertificateFile}, InterfaceName = {InterfaceName}, MajorVersion = {MajorVersion}, ProtocolVersion = {ProtocolVersion}, ");
+        b.Append(CultureInfo.InvariantCulture, $"CaCertificateFile = {CaCertificateFile}, CheckCertificateRevocation = {CheckCertificateRevocation}, InterfaceName = {InterfaceName}, MajorVersion = {MajorVersion}, ProtocolVersion = {ProtocolVersion}, ");
         b.Append(CultureInfo.InvariantCulture, $"StateInterval = {StateInterval}, VisualizationInterval = {VisualizationInterval}, ReconnectDelayMin = {ReconnectDelayMin}, ReconnectDelayMax = {ReconnectDelayMax}, ClientId = {ClientId} }}");
         return b.ToString();
     }
