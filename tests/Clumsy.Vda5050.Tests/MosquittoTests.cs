@@ -49,7 +49,8 @@ public sealed class MosquittoTests : IDisposable
                     Assert.Equal("ONLINE", (string?)Json(online)["connectionState"]);
                     Seen factsheet = await master.WaitFor(s => s.Last == "factsheet", Wait);
                     Assert.True(factsheet.Retain);
-                    await master.WaitFor(s => s.Last == "state", Wait);
+
+                    // (No state to wait for first: an idle vehicle published its state before this master subscribed, and the next comes with the order.)
 
                     Order order = Orders.Line("o1", 0, (0, 0), (1, 0));
                     await master.PublishAsync(Prefix + "order", Vda5050Json.Serialize(new HeaderStamper("Master", "mc").Stamp(order, "order")));
