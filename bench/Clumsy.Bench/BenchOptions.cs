@@ -10,7 +10,8 @@ internal enum Sections
     Stop = 4,
     Scale = 8,
     Path = 16,
-    All = Latency | Overhead | Stop | Scale | Path,
+    Fleet = 32,
+    All = Latency | Overhead | Stop | Scale | Path | Fleet,
 }
 
 /// <summary>One latency scenario: a loop period, with or without both cores loaded by busy processes.</summary>
@@ -76,7 +77,7 @@ internal sealed class BenchOptions
 
           --quick                 short run (2 s per contender per scenario in 0.5 s chunks; under 2 minutes in all;
                                   the overhead section skips BenchmarkDotNet and measures directly only)
-          --only SECTION[,...]    run only latency | overhead | stop | scale | path
+          --only SECTION[,...]    run only latency | overhead | stop | scale | path | fleet (fleet needs mosquitto)
           --scenario NAME[,...]   latency scenarios to run: 20ms-idle, 20ms-loaded, 1ms-idle, 1ms-loaded (default: all)
           --no-bdn                skip BenchmarkDotNet in the overhead section
           --out DIR               where BENCHMARKS.md and the PNG plots go (default: bench/results)
@@ -129,11 +130,12 @@ internal sealed class BenchOptions
                             "STOP" => Sections.Stop,
                             "SCALE" => Sections.Scale,
                             "PATH" => Sections.Path,
+                            "FLEET" => Sections.Fleet,
                             _ => null,
                         };
                         if (one is null)
                         {
-                            Console.Error.WriteLine($"Unknown section '{s}': use latency, overhead, stop, scale or path.");
+                            Console.Error.WriteLine($"Unknown section '{s}': use latency, overhead, stop, scale, path or fleet.");
                             return null;
                         }
 

@@ -60,6 +60,7 @@ try
     Section(Sections.Stop, "stop", () => results.Stop = StopBench.Run(o));
     Section(Sections.Scale, "scale", () => (results.ScaleReal, results.ScaleVirtual) = ScaleBench.Run(o));
     Section(Sections.Path, "path", () => results.Path = PathBench.Run(o));
+    Section(Sections.Fleet, "fleet", () => results.Fleet = FleetBench.Run(o));
 }
 finally
 {

@@ -19,6 +19,8 @@ internal sealed class RunResults
 
     public PathResult? Path { get; set; }
 
+    public FleetResult? Fleet { get; set; }
+
     /// <summary>Sections that threw, with the exception text.</summary>
     public Dictionary<string, string> Errors { get; } = [];
 }
@@ -83,6 +85,11 @@ internal static class Report
             PathBench.Write(sb, pathResult);
         }
 
+        if (r.Fleet is { } fleetResult)
+        {
+            FleetBench.Write(sb, fleetResult);
+        }
+
         if (r.Errors.Count > 0)
         {
             L("## Sections that failed");
@@ -102,7 +109,7 @@ internal static class Report
     }
 
     private static IEnumerable<string> SectionNames(Sections s) =>
-        new[] { (Sections.Latency, "latency"), (Sections.Overhead, "overhead"), (Sections.Stop, "stop"), (Sections.Scale, "scale"), (Sections.Path, "path") }
+        new[] { (Sections.Latency, "latency"), (Sections.Overhead, "overhead"), (Sections.Stop, "stop"), (Sections.Scale, "scale"), (Sections.Path, "path"), (Sections.Fleet, "fleet") }
             .Where(x => s.HasFlag(x.Item1)).Select(x => x.Item2);
 
     private static void WriteTargets(StringBuilder sb, BenchOptions o, RunResults r)
@@ -269,6 +276,7 @@ internal static class Report
         }
 
         PathBench.WriteTarget(sb, r.Path);
+        FleetBench.WriteTarget(sb, r.Fleet);
         L();
         if (r.ScaleReal is not null || r.ScaleVirtual is not null)
         {
