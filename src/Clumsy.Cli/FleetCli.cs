@@ -3,6 +3,7 @@ using System.CommandLine.Parsing;
 using System.Globalization;
 using System.Runtime.InteropServices;
 using Clumsy.Sim.Fleet;
+using Clumsy.Vda5050;
 
 namespace Clumsy.Sim.Cli;
 
@@ -12,7 +13,7 @@ namespace Clumsy.Sim.Cli;
 /// <c>--broker mqtt://[user:password@]HOST:PORT</c> (an external broker; <c>mqtts://</c> for TLS),
 /// <c>--vehicles N</c> (serials sim1…simN, default 3), <c>--serials a,b</c>, <c>--manufacturer</c>,
 /// <c>--interface</c>, <c>--protocol-version</c>, <c>--watchdog-ms</c>, <c>--map FILE</c> (start poses
-/// and map id; <see cref="FleetMap"/>).
+/// and map id; <see cref="FleetMap"/>), <c>--ca FILE</c> (a private CA for <c>mqtts://</c>).
 /// </summary>
 internal static class FleetCli
 {
@@ -39,9 +40,10 @@ internal static class FleetCli
                 r.AddError("--watchdog-ms must be between 1 and 60000.");
             }
         });
+        var ca = new Option<FileInfo?>("--ca") { Description = "A private CA's certificate (PEM) that the mqtts:// broker's certificate chains to; without it the system's trust applies.", HelpName = "FILE" };
         var map = new Option<FileInfo?>("--map") { Description = "Start poses and the map id: { \"mapId\": …, \"vehicles\": [ { \"serial\", \"x\", \"y\", \"theta\" } ] } in m and rad. Default: vehicle i at (0, 3·(i−1)) m heading +x; the serials are the map's unless --serials or --vehicles is given.", HelpName = "FILE" };
         var command = new Command("fleet", "Runs simulated VDA 5050 vehicles on an MQTT broker (the embedded one unless --broker) until Ctrl-C or SIGTERM; then publishes OFFLINE for every vehicle and exits 0.");
-        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog, map })
+        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog, map, ca })
         {
             command.Options.Add(o);
         }
@@ -91,7 +93,26 @@ internal static class FleetCli
                 BrokerPort = parsed.GetValue(brokerPort),
                 WatchdogTimeout = parsed.GetValue(watchdog) is int ms ? TimeSpan.FromMilliseconds(ms) : null,
                 Map = startMap,
+                CaCertificateFile = parsed.GetValue(ca)?.FullName,
             };
+            if (options.CaCertificateFile is not null && options.Broker?.Scheme != "mqtts")
+            {
+                error.WriteLine("fleet: --ca is for a TLS broker: give --broker mqtts://HOST:PORT as well.");
+                return MissionCli.UsageError;
+            }
+
+            if (options.CaCertificateFile is { } caFile)
+            {
+                try
+                {
+                    _ = Vda5050MqttOptions.FromBrokerUri(options.Broker!).WithCaCertificateFile(caFile); // refused before anything starts
+                }
+                catch (ArgumentException e)
+                {
+                    error.WriteLine($"fleet: --ca: {e.Message}");
+                    return MissionCli.UsageError;
+                }
+            }
             return Run(options, output, error, cancellation);
         });
         return command;
@@ -109,6 +130,13 @@ internal static class FleetCli
         try
         {
             host = FleetHost.StartAsync(options, stop.Token).GetAwaiter().GetResult();
+        }
+        catch (OperationCanceledException) when (stop.IsCancellationRequested)
+        {
+            // Ctrl-C or SIGTERM while the vehicles were still connecting: what had started has been
+            // disposed (OFFLINE for each vehicle that was ONLINE); a stop asked for is not a failure.
+            output.WriteLine("stopped while starting; every vehicle that was started is OFFLINE.");
+            return 0;
         }
         catch (Exception ex) when (ex is not OperationCanceledException)
         {

@@ -34,6 +34,9 @@ internal sealed record FleetOptions
     /// <summary>The map every vehicle is on.</summary>
     public string MapId { get; init; } = "map";
 
+    /// <summary>A private CA (PEM) for a <c>mqtts://</c> broker (<c>--ca</c>); null: the system's trust.</summary>
+    public string? CaCertificateFile { get; init; }
+
     /// <summary>Start poses by serial (<c>--map</c>); null: vehicle i at (0, 3·(i−1)) m heading +x.</summary>
     public FleetMap? Map { get; init; }
 }
@@ -164,24 +167,24 @@ internal sealed class FleetHost : IAsyncDisposable
 
     private async Task StartCoreAsync(CancellationToken ct)
     {
-        string? user = null;
-        string? password = null;
-        bool tls = false;
+        // The broker: host, port, TLS and credentials from the URI (one parser, in the library), and
+        // the private CA when one is given; the embedded broker otherwise.
+        Vda5050MqttOptions broker;
         if (Options.Broker is { } uri)
         {
-            Host = uri.Host;
-            tls = uri.Scheme == "mqtts";
-            Port = uri.Port > 0 ? uri.Port : tls ? 8883 : 1883;
-            if (uri.UserInfo.Length > 0)
+            broker = Vda5050MqttOptions.FromBrokerUri(uri);
+            if (Options.CaCertificateFile is { } ca)
             {
-                string[] parts = uri.UserInfo.Split(':', 2);
-                user = Uri.UnescapeDataString(parts[0]);
-                password = parts.Length > 1 ? Uri.UnescapeDataString(parts[1]) : null;
+                broker = broker.WithCaCertificateFile(ca);
             }
+
+            Host = broker.Host;
+            Port = broker.Port;
         }
         else
         {
             Port = Options.BrokerPort;
+            broker = new Vda5050MqttOptions { Host = Host, Port = Port };
             _server = new MqttServerFactory().CreateMqttServer(new MqttServerOptionsBuilder()
                 .WithDefaultEndpoint()
                 .WithDefaultEndpointBoundIPAddress(IPAddress.Loopback)
@@ -214,13 +217,8 @@ internal sealed class FleetHost : IAsyncDisposable
                 SerialNumber = serial,
                 Capabilities = new VehicleCapabilities { MapId = Options.Map?.MapId ?? Options.MapId },
             });
-            var mqtt = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions
+            var mqtt = new Vda5050MqttClient(vehicle, broker with
             {
-                Host = Host,
-                Port = Port,
-                UseTls = tls,
-                Username = user,
-                Password = password,
                 InterfaceName = Options.InterfaceName,
                 ProtocolVersion = Options.ProtocolVersion,
             });
