@@ -1,7 +1,6 @@
 using System.CommandLine;
 using System.CommandLine.Parsing;
 using System.Globalization;
-using System.Runtime.InteropServices;
 using Clumsy.Sim.Fleet;
 
 namespace Clumsy.Sim.Cli;
@@ -18,7 +17,7 @@ internal static class FleetCli
     /// <summary>The <c>fleet</c> subcommand.</summary>
     /// <param name="output">Where to say how to connect.</param>
     /// <param name="error">Where start failures go.</param>
-    /// <param name="cancellation">Ctrl-C.</param>
+    /// <param name="cancellation">Ctrl-C or SIGTERM.</param>
     /// <returns>The command.</returns>
     public static Command Create(TextWriter output, TextWriter error, CancellationToken cancellation)
     {
@@ -74,12 +73,10 @@ internal static class FleetCli
 
     private static int Run(FleetOptions options, TextWriter output, TextWriter error, CancellationToken cancellation)
     {
+        // SIGINT and SIGTERM cancel it (Program registers both and keeps the runtime from ending the process):
+        // the host then shuts down in order, OFFLINE for every vehicle first, and the command exits 0. A
+        // registration of its own here would also swallow the second SIGTERM that is meant to kill at once.
         using var stop = CancellationTokenSource.CreateLinkedTokenSource(cancellation);
-        using PosixSignalRegistration term = PosixSignalRegistration.Create(PosixSignal.SIGTERM, ctx =>
-        {
-            ctx.Cancel = true; // shut down in order: OFFLINE first
-            stop.Cancel();
-        });
         FleetHost host;
         try
         {

@@ -1,6 +1,7 @@
 using System.CommandLine;
 using System.CommandLine.Parsing;
 using System.Globalization;
+using System.Runtime.InteropServices;
 using Clumsy.Sim.Missions;
 
 namespace Clumsy.Sim.Cli;
@@ -8,7 +9,8 @@ namespace Clumsy.Sim.Cli;
 /// <summary>
 /// The mission runner's command line (System.CommandLine): <c>[--mission FILE] [--virtual-time]
 /// [--seed N] [--out DIR]</c>, <c>--help</c>. Exit codes: 0 every row Done, 1 a row not Done, 2 a bad
-/// mission file or bad arguments (the message on the error writer), 130 interrupted (Ctrl-C).
+/// mission file or bad arguments (the message on the error writer), 128 + the signal when a signal
+/// stopped the run: 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM).
 /// </summary>
 internal static class MissionCli
 {
@@ -21,9 +23,10 @@ internal static class MissionCli
     /// <param name="error">Standard error: what was wrong with the arguments or the mission file.</param>
     /// <param name="isTerminal">Whether <paramref name="output"/> is a terminal (live status line) rather than a pipe or file (plain lines).</param>
     /// <param name="terminalWidth">The terminal's width, characters.</param>
-    /// <param name="cancellation">Ctrl-C: stops the queue and ends the run with what was recorded.</param>
+    /// <param name="cancellationSignal">Which signal cancelled <paramref name="cancellation"/>, for the exit code; null: SIGINT.</param>
+    /// <param name="cancellation">Ctrl-C or SIGTERM: stops the vehicle (the queue), then ends the run with what was recorded.</param>
     /// <returns>The exit code.</returns>
-    public static int Run(string[] args, TextWriter output, TextWriter error, bool isTerminal = false, int terminalWidth = 120, CancellationToken cancellation = default)
+    public static int Run(string[] args, TextWriter output, TextWriter error, bool isTerminal = false, int terminalWidth = 120, Func<PosixSignal>? cancellationSignal = null, CancellationToken cancellation = default)
     {
         var mission = new Option<FileInfo?>("--mission", "-m")
         {
@@ -52,7 +55,8 @@ internal static class MissionCli
             "Runs an AGV mission on the simulated steering-wheel vehicle: rows of movements on SimpleAgvInterface.Queue, "
             + "with obstacles, stop conditions and the SecurityCheck watchdog. Prints progress and a summary; writes a plot of "
             + "the path driven against the path planned, a tick-lateness histogram and a per-tick log. Exit code: 0 every row Done, "
-            + "1 otherwise, 2 bad mission file or arguments, 130 interrupted.");
+            + "1 otherwise, 2 bad mission file or arguments, 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM): "
+            + "a signal stops the vehicle first, then the files and the summary are written.");
         root.Options.Add(mission);
         root.Options.Add(virtualTime);
         root.Options.Add(seed);
@@ -69,6 +73,7 @@ internal static class MissionCli
                 Progress = isTerminal ? ProgressMode.Live : ProgressMode.Plain,
                 TerminalWidth = terminalWidth,
                 Cancellation = cancellation,
+                CancellationSignal = cancellationSignal,
             };
             try
             {

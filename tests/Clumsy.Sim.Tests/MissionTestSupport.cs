@@ -54,20 +54,80 @@ internal static class MissionTestSupport
         Assert.True(width >= 800 && height >= 500, $"{path} is {width}×{height}");
     }
 
-    /// <summary>Parses run.jsonl: every line one JSON object.</summary>
+    /// <summary>The keys of a tick record of run.jsonl, in order.</summary>
+    public static readonly string[] TickKeys = ["record", "timeMs", "row", "action", "phase", "x", "y", "heading", "readX", "readY", "readHeading", "cmdSpeed", "cmdAngle", "speed", "steering", "latenessUs", "xtrack"];
+
+    /// <summary>Parses run.jsonl: every line one JSON object with a <c>record</c> field.</summary>
     public static List<JsonElement> ReadRunLog(string path)
     {
         var records = new List<JsonElement>();
-        foreach (string line in File.ReadLines(path))
+        foreach (string line in ReadLinesShared(path))
         {
             using JsonDocument doc = JsonDocument.Parse(line);
             Assert.Equal(JsonValueKind.Object, doc.RootElement.ValueKind);
+            Assert.Equal(JsonValueKind.String, doc.RootElement.GetProperty("record").ValueKind);
             records.Add(doc.RootElement.Clone());
         }
 
         return records;
     }
+
+    /// <summary>
+    /// Parses a complete run.jsonl: one header record first, one end record last, tick and stop
+    /// records between; every tick with the keys of <see cref="TickKeys"/>.
+    /// </summary>
+    public static RunLogFile ReadCompleteRunLog(string path)
+    {
+        List<JsonElement> records = ReadRunLog(path);
+        Assert.True(records.Count >= 2, $"{path} has {records.Count} records");
+        Assert.Equal("header", Kind(records[0]));
+        Assert.Equal("end", Kind(records[^1]));
+        var ticks = new List<JsonElement>();
+        var stops = new List<JsonElement>();
+        foreach (JsonElement r in records.Skip(1).SkipLast(1))
+        {
+            switch (Kind(r))
+            {
+                case "tick":
+                    Assert.Equal(TickKeys, r.EnumerateObject().Select(p => p.Name));
+                    ticks.Add(r);
+                    break;
+                case "stop":
+                    stops.Add(r);
+                    break;
+                default:
+                    Assert.Fail($"unexpected record between the header and the end: {r}");
+                    break;
+            }
+        }
+
+        return new RunLogFile(records[0], ticks, stops, records[^1]);
+    }
+
+    /// <summary>The kind of a run.jsonl record.</summary>
+    public static string Kind(JsonElement record) => record.GetProperty("record").GetString()!;
+
+    /// <summary>The lines of a file that may still be open for writing by another thread or process.</summary>
+    public static List<string> ReadLinesShared(string path)
+    {
+        using var stream = new FileStream(path, FileMode.Open, FileAccess.Read, FileShare.ReadWrite | FileShare.Delete);
+        using var reader = new StreamReader(stream);
+        var lines = new List<string>();
+        while (reader.ReadLine() is { } line)
+        {
+            lines.Add(line);
+        }
+
+        return lines;
+    }
 }
+
+/// <summary>A complete run.jsonl, by kind of record.</summary>
+/// <param name="Header">The header record.</param>
+/// <param name="Ticks">The tick records, in order.</param>
+/// <param name="Stops">The stop records, in order.</param>
+/// <param name="End">The end record.</param>
+internal sealed record RunLogFile(JsonElement Header, List<JsonElement> Ticks, List<JsonElement> Stops, JsonElement End);
 
 /// <summary>A temporary folder, deleted on dispose.</summary>
 internal sealed class TempFolder : IDisposable

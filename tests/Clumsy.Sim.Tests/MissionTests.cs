@@ -61,13 +61,15 @@ public sealed class MissionTests(ITestOutputHelper output)
         Assert.Equal(0, a.ExitCode);
         Assert.Equal(0, b.ExitCode);
         Assert.Equal(0, c.ExitCode);
-        byte[] logA = File.ReadAllBytes(Path.Combine(folderA, "run.jsonl"));
-        byte[] logB = File.ReadAllBytes(Path.Combine(folderB, "run.jsonl"));
-        byte[] logC = File.ReadAllBytes(Path.Combine(folderC, "run.jsonl"));
-        output.WriteLine($"run.jsonl: {logA.Length} bytes; end {a.EndPose} / {b.EndPose} / {c.EndPose}");
+        // Byte for byte after the header (whose start time is the wall clock's); the headers differ in that only.
+        byte[] logA = AfterHeader(Path.Combine(folderA, "run.jsonl"));
+        byte[] logB = AfterHeader(Path.Combine(folderB, "run.jsonl"));
+        byte[] logC = AfterHeader(Path.Combine(folderC, "run.jsonl"));
+        output.WriteLine($"run.jsonl: {logA.Length} bytes after the header; end {a.EndPose} / {b.EndPose} / {c.EndPose}");
         Assert.True(logA.AsSpan().SequenceEqual(logB), "the same seed gave a different run.jsonl");
         Assert.Equal(a.EndPose, b.EndPose);
         Assert.False(logA.AsSpan().SequenceEqual(logC), "another seed gave the same run.jsonl");
+        Assert.Equal(HeaderWithoutStart(Path.Combine(folderA, "run.jsonl")), HeaderWithoutStart(Path.Combine(folderB, "run.jsonl")));
     }
 
     [Fact]
@@ -89,11 +91,12 @@ public sealed class MissionTests(ITestOutputHelper output)
         foreach (string line in File.ReadLines(Path.Combine(folder, "run.jsonl")))
         {
             using var doc = System.Text.Json.JsonDocument.Parse(line);
-            if (!doc.RootElement.TryGetProperty("x", out var x))
+            if (doc.RootElement.GetProperty("record").GetString() != "tick")
             {
-                continue;
+                continue; // the header, stops, the end
             }
 
+            JsonElement x = doc.RootElement.GetProperty("x");
             ticks++;
             double own = loop.CrossTrack(x.GetDouble(), doc.RootElement.GetProperty("y").GetDouble());
             double logged = doc.RootElement.GetProperty("xtrack").GetDouble();
@@ -193,7 +196,7 @@ public sealed class MissionTests(ITestOutputHelper output)
 
         Assert.Equal(0, fromFile.ExitCode);
         Assert.Equal(embedded.EndPose, fromFile.EndPose);
-        Assert.Equal(File.ReadAllBytes(Path.Combine(b, "run.jsonl")), File.ReadAllBytes(Path.Combine(a, "run.jsonl")));
+        Assert.Equal(AfterHeader(Path.Combine(b, "run.jsonl")), AfterHeader(Path.Combine(a, "run.jsonl")));
     }
 
     [Fact]
@@ -276,13 +279,43 @@ public sealed class MissionTests(ITestOutputHelper output)
         Assert.InRange(result.MissionTime.TotalSeconds, 3, 4);
     }
 
-    /// <summary>run.jsonl: every line valid JSON with the documented keys; time never goes back and moves on within an action; the last pose where expected.</summary>
+    /// <summary>The bytes of run.jsonl after its header line.</summary>
+    private static byte[] AfterHeader(string path)
+    {
+        byte[] bytes = File.ReadAllBytes(path);
+        int newline = Array.IndexOf(bytes, (byte)'\n');
+        Assert.True(newline > 0, $"{path} has no header line");
+        return bytes[(newline + 1)..];
+    }
+
+    /// <summary>The header line of run.jsonl without its start time (the wall clock's).</summary>
+    private static string HeaderWithoutStart(string path)
+    {
+        var header = System.Text.Json.Nodes.JsonNode.Parse(File.ReadLines(path).First())!.AsObject();
+        Assert.True(header.Remove("startUtc"));
+        return header.ToJsonString();
+    }
+
+    /// <summary>
+    /// run.jsonl: a header, every tick (none dropped) with the documented keys, an end record that agrees
+    /// with the result; time never goes back and moves on within an action; the last pose where expected.
+    /// </summary>
     private void AssertRunLog(string path, MissionResult result, (double X, double Y) expectedEnd)
     {
-        List<JsonElement> records = ReadRunLog(path);
+        RunLogFile log = ReadCompleteRunLog(path);
+        List<JsonElement> records = log.Ticks;
         Assert.Equal(result.Ticks.Ticks, records.Count);
-        string[] keys = ["timeMs", "row", "action", "phase", "x", "y", "heading", "measX", "measY", "measHeading", "cmdSpeed", "cmdAngle", "speed", "steering", "latenessUs", "xtrack"];
-        Assert.Equal(keys, records[0].EnumerateObject().Select(p => p.Name));
+        string[] keys = TickKeys;
+        Assert.Equal(2, log.Header.GetProperty("format").GetInt32());
+        Assert.Equal(result.MissionName, log.Header.GetProperty("mission").GetString());
+        Assert.Equal("virtual", log.Header.GetProperty("clock").GetString());
+        Assert.Equal(result.ExitCode, log.End.GetProperty("exitCode").GetInt32());
+        Assert.Equal(records.Count, log.End.GetProperty("ticks").GetInt64());
+        Assert.Equal(records.Count, log.End.GetProperty("ticksWritten").GetInt64());
+        Assert.Equal(0, log.End.GetProperty("dropped").GetInt64());
+        Assert.Equal(log.Stops.Count, log.End.GetProperty("stops").GetInt32());
+        Assert.True(log.End.GetProperty("drivesZeroed").GetBoolean());
+        Assert.Equal(result.Rows.Select(r => r.State.ToString()), log.End.GetProperty("rows").EnumerateArray().Select(r => r.GetProperty("state").GetString()));
 
         double lastTime = double.NegativeInfinity;
         (int Row, int Action, string Phase) lastKey = (-1, -1, string.Empty);
@@ -296,7 +329,7 @@ public sealed class MissionTests(ITestOutputHelper output)
                 Assert.True(t > lastTime, $"two ticks of {key} at {t} ms");
             }
 
-            foreach (string k in keys.Where(k => k is not "phase"))
+            foreach (string k in keys.Where(k => k is not "phase" and not "record"))
             {
                 Assert.True(double.IsFinite(r.GetProperty(k).GetDouble()), $"{k} is not finite at {t} ms");
             }

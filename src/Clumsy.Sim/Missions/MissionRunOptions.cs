@@ -1,3 +1,4 @@
+using System.Runtime.InteropServices;
 using ClumsyCore;
 
 namespace Clumsy.Sim.Missions;
@@ -27,10 +28,21 @@ public sealed record MissionRunOptions
     public int TerminalWidth { get; init; } = 120;
 
     /// <summary>
-    /// Cancelling it (Ctrl-C) stops the queue — the running DriveTask stops and the drives are zeroed,
-    /// the rows not run are skipped — and the run ends with what was recorded so far. Default: none.
+    /// Cancelling it (Ctrl-C, SIGTERM) stops the vehicle first — the queue is stopped, the running
+    /// DriveTask stops and the drives are zeroed, the rows not run are skipped — then the run ends as
+    /// usual with what was recorded so far: <c>run.jsonl</c> (streamed while it ran) gets its end
+    /// record, the pictures and the summary are written, and <see cref="MissionResult.ExitCode"/> is
+    /// 128 + the signal's number (see <see cref="CancellationSignal"/>). Default: none.
     /// </summary>
     public CancellationToken Cancellation { get; init; }
+
+    /// <summary>
+    /// Asked once, when <see cref="Cancellation"/> fires: which signal cancelled it. It sets the exit
+    /// code (128 + the signal's number: 130 for <see cref="PosixSignal.SIGINT"/>, 143 for
+    /// <see cref="PosixSignal.SIGTERM"/>, 129 for SIGHUP, 131 for SIGQUIT) and the words of the summary
+    /// and of <c>run.jsonl</c>'s end record. Default null: a cancellation counts as Ctrl-C (SIGINT, 130).
+    /// </summary>
+    public Func<PosixSignal>? CancellationSignal { get; init; }
 }
 
 /// <summary>How a mission run shows its progress.</summary>

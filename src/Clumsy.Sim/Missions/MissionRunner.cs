@@ -1,5 +1,6 @@
 using System.Diagnostics;
 using System.Globalization;
+using System.Runtime.InteropServices;
 using ClumsyCore;
 
 namespace Clumsy.Sim.Missions;
@@ -7,18 +8,25 @@ namespace Clumsy.Sim.Missions;
 /// <summary>
 /// Runs a mission on a simulated vehicle — what <c>dotnet run --project src/Clumsy.Cli</c> (the <c>clumsy</c> tool) does:
 /// reads and checks the mission file, builds the world (vehicle, obstacles with their times), queues
-/// its rows on a <see cref="SimpleAgvInterface"/>, shows progress while they run, then prints a summary
-/// (rows, tick statistics) and writes <c>trajectory.png</c>, <c>timing.png</c> and <c>run.jsonl</c>.
+/// its rows on a <see cref="SimpleAgvInterface"/>, shows progress while they run and streams
+/// <c>run.jsonl</c> meanwhile, then writes <c>trajectory.png</c> and <c>timing.png</c> and prints a
+/// summary (rows, tick statistics).
 /// </summary>
 /// <remarks>
 /// <para><b>Before anything moves.</b> The whole mission is parsed and checked and every movement
 /// and condition constructed (so their own parameter checks run) before the first DriveTask starts
 /// and before the output folder is touched; a bad mission throws <see cref="MissionException"/>. Then
 /// the output folder is created and a probe file written in it and deleted, so that a folder the
-/// files cannot be written to is refused (<see cref="IOException"/>) still before anything moves.</para>
+/// files cannot be written to is refused (<see cref="IOException"/>) still before anything moves;
+/// <c>run.jsonl</c> is created and its header record written then too.</para>
+/// <para><b>Nothing lost.</b> <c>run.jsonl</c> is written while the mission runs (see
+/// <see cref="RunLog"/>: a bounded channel to a writer thread, flushed every few hundred ms), so a
+/// crash loses little. A cancellation (<see cref="MissionRunOptions.Cancellation"/>: Ctrl-C, SIGTERM)
+/// stops the vehicle first (queue stopped, drives zeroed), then the rest of the ticks is flushed,
+/// the pictures drawn, the end record and the summary written, in that order.</para>
 /// <para><b>Time.</b> In real time the mission takes as long as it takes; in virtual time
 /// (<see cref="MissionRunOptions.VirtualTime"/>) it runs as fast as the CPU allows, and the same seed
-/// gives the same <c>run.jsonl</c> byte for byte. The calling thread takes part in the virtual clock
+/// gives the same <c>run.jsonl</c> byte for byte but for the header's start time. The calling thread takes part in the virtual clock
 /// for the length of <see cref="Run()"/>.</para>
 /// <para><b>Threads.</b> One run per instance, on the calling thread; instances are independent (each
 /// has its own clock and vehicle) and may run in parallel. Nothing ambient is changed:
@@ -86,26 +94,70 @@ public sealed class MissionRunner
 
         DriveClock clock = _options.VirtualTime ? DriveClock.CreateVirtual() : DriveClock.RealTime;
         var wall = Stopwatch.StartNew();
+        var plan = new PlannedPath(mission);
         RunOutcome outcome;
-        using (clock.Participate("mission runner"))
+        RunLog? log = null;
+        try
         {
-            using var vehicle = new SimulatedVehicle("agv", clock, mission.Vehicle);
-            var recorder = new RunRecorder(vehicle, clock.Timestamp);
-            _executor = new MissionExecutor(mission, vehicle, recorder);
-            _executor.Validate();
-            PrepareOutputFolder(_options.OutputDirectory);
-            WriteHeader(mission);
-            outcome = RunQueue(mission, vehicle, recorder, _executor);
-        }
+            using (clock.Participate("mission runner"))
+            {
+                using var vehicle = new SimulatedVehicle("agv", clock, mission.Vehicle);
+                var recorder = new RunRecorder(vehicle, clock.Timestamp);
+                _executor = new MissionExecutor(mission, vehicle, recorder);
+                _executor.Validate();
+                PrepareOutputFolder(_options.OutputDirectory);
+                log = OpenRunLog(mission, plan);
+                recorder.StreamTo(log);
+                WriteHeader(mission);
+                outcome = RunQueue(mission, vehicle, recorder, _executor);
+                recorder.EndStream();
+            }
 
-        wall.Stop();
-        IReadOnlyList<DriveTask> tasks = _executor.Tasks;
+            wall.Stop();
+            return Finish(mission, plan, log, outcome, wall.Elapsed);
+        }
+        finally
+        {
+            log?.Dispose(); // an exception on the way: the writer thread ends and the file is closed, without an end record
+        }
+    }
+
+    /// <summary>
+    /// The end of a run, once the vehicle is stopped: every tick streamed is flushed to run.jsonl, then
+    /// the pictures are drawn, then run.jsonl gets its end record, then the summary is printed.
+    /// </summary>
+    private MissionResult Finish(Mission mission, PlannedPath plan, RunLog log, RunOutcome outcome, TimeSpan wall)
+    {
+        log.Drain();
+        IReadOnlyList<DriveTask> tasks = _executor!.Tasks;
         TickSummary ticks = TickStatistics.Merge(tasks);
         TaskTicks[] perTask = [.. tasks.Select(t => new TaskTicks(t.Name, t.Statistics))];
         var files = new List<string>();
-        double[] crossTrack = new PlannedPath(mission).CrossTracks(outcome.Recorder.Ticks);
-        List<string> problems = WriteFiles(mission, outcome, ticks, crossTrack, files);
-        int exit = outcome.Interrupted ? 130 : outcome.Rows.All(r => r.State == QueueItemState.Done) && problems.Count == 0 ? 0 : 1;
+        var problems = new List<string>();
+        if (log.Problem is { } lost)
+        {
+            problems.Add(lost);
+        }
+
+        // The pictures and the summary from the ticks kept in memory (every tick, even one the file had to drop).
+        IReadOnlyList<TickSample> samples = outcome.Recorder.Ticks;
+        double[] crossTrack = plan.CrossTracks(samples);
+        WritePictures(mission, outcome, samples, ticks, crossTrack, files, problems);
+        int exit = ExitCode(outcome, problems);
+        string? signal = outcome.Signal is { } s ? SignalName(s) : null;
+        int done = outcome.Rows.Count(r => r.State == QueueItemState.Done);
+        string verdict = MissionSummary.Verdict(exit, outcome.Rows.Count, done, problems.Count > 0, signal);
+        var end = new RunLogEnd(outcome.MissionTime, exit, verdict, signal, outcome.TimedOut, outcome.StopReason, outcome.Recorder.TickCount, outcome.Final, outcome.Zeroings, outcome.Rows, problems);
+        if (log.WriteEnd(end))
+        {
+            files.Insert(0, log.Path);
+        }
+        else if (log.Problem is { } problem && !problems.Contains(problem))
+        {
+            problems.Insert(0, problem); // the end record itself could not be written
+            exit = ExitCode(outcome, problems);
+        }
+
         var result = new MissionResult(
             exit,
             mission.Name,
@@ -117,11 +169,15 @@ public sealed class MissionRunner
             outcome.Interrupted || outcome.TimedOut,
             files);
         int worst = crossTrack.Length == 0 ? -1 : Array.IndexOf(crossTrack, crossTrack.MaxBy(Math.Abs));
-        TickSample? worstTick = worst < 0 ? null : outcome.Recorder.Ticks[worst];
-        var facts = new SummaryFacts(wall.Elapsed, outcome.Recorder.TickCount, outcome.Odometer, outcome.Collided, outcome.MinClearance, outcome.StopReason, problems)
+        TickSample? worstTick = worst < 0 ? null : samples[worst];
+        var facts = new SummaryFacts(wall, outcome.Recorder.TickCount, outcome.Odometer, outcome.Collided, outcome.MinClearance, outcome.StopReason, problems)
         {
             MaxCrossTrack = worst < 0 ? 0 : Math.Abs(crossTrack[worst]),
             MaxCrossTrackAt = worstTick,
+            TicksWritten = log.TicksWritten,
+            Dropped = log.Dropped,
+            Signal = signal,
+            Final = outcome.Final,
         };
         MissionSummary.Write(_output, mission, _options, result, facts);
         return result;
@@ -152,6 +208,42 @@ public sealed class MissionRunner
         }
     }
 
+    /// <summary>Creates run.jsonl with its header record; the writer thread runs from here on.</summary>
+    /// <exception cref="IOException">The file cannot be created (before anything moved).</exception>
+    private RunLog OpenRunLog(Mission mission, PlannedPath plan)
+    {
+        string path = Path.Combine(_options.OutputDirectory, "run.jsonl");
+        var header = new RunLogHeader(mission.Name, mission.Source, mission.Vehicle.Seed, _options.VirtualTime, DateTimeOffset.UtcNow, mission.TimeLimitMs, mission.Rows.Count);
+        try
+        {
+            return RunLog.Open(path, header, plan, waitWhenFull: _options.VirtualTime);
+        }
+        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
+        {
+            throw new IOException($"{path} cannot be created ({ex.Message.TrimEnd('.')})", ex);
+        }
+    }
+
+    /// <summary>0 every row Done and every file written; 128 + the signal when interrupted; 1 otherwise.</summary>
+    private static int ExitCode(RunOutcome outcome, List<string> problems) =>
+        outcome.Signal is { } signal ? 128 + SignalNumber(signal)
+        : outcome.Rows.All(r => r.State == QueueItemState.Done) && problems.Count == 0 ? 0 : 1;
+
+    /// <summary>The POSIX number of a signal (PosixSignal's named values are not the numbers).</summary>
+    private static int SignalNumber(PosixSignal signal) => signal switch
+    {
+        PosixSignal.SIGHUP => 1,
+        PosixSignal.SIGINT => 2,
+        PosixSignal.SIGQUIT => 3,
+        PosixSignal.SIGTERM => 15,
+        _ when (int)signal > 0 => (int)signal, // a raw signal number
+        _ => 2,
+    };
+
+    private static string SignalName(PosixSignal signal) => (int)signal > 0
+        ? string.Create(CultureInfo.InvariantCulture, $"signal {(int)signal}")
+        : signal.ToString();
+
     private void WriteHeader(Mission mission)
     {
         string time = _options.VirtualTime ? "virtual time (as fast as possible)" : "real time";
@@ -176,6 +268,7 @@ public sealed class MissionRunner
         ClockSignal allEnded = clock.CreateSignal();
         int lastRow = mission.Rows.Count - 1;
         bool interrupted = false;
+        PosixSignal? signal = null;
         bool timedOut = false;
         string? stopReason = null;
         IReadOnlyList<QueueRowInfo> info;
@@ -202,10 +295,18 @@ public sealed class MissionRunner
                 // Registered after the rows are queued: a stop skips every row not run yet (rows queued after a stop would run).
                 using (_options.Cancellation.Register(() =>
                 {
+                    // The vehicle first: the queue stops the running DriveTask, which zeroes the drives, before anything is written.
+                    PosixSignal? by = _options.CancellationSignal?.Invoke();
+                    signal = by ?? PosixSignal.SIGINT;
                     interrupted = true;
-                    stopReason = "interrupted (Ctrl-C)";
-                    progress.Line(clock.Timestamp - t0, "interrupted: stopping the queue (drives zeroed)");
+                    stopReason = by switch
+                    {
+                        null => "interrupted (Ctrl-C)",
+                        PosixSignal.SIGINT => "interrupted (SIGINT, Ctrl-C)",
+                        { } other => $"interrupted ({SignalName(other)})",
+                    };
                     queue.Stop(stopReason);
+                    progress.Line(clock.Timestamp - t0, stopReason + ": queue stopped (drives zeroed); writing the files");
                 }))
                 {
                     long deadline = t0 + DriveClock.ToNanoseconds(TimeSpan.FromMilliseconds(mission.TimeLimitMs));
@@ -244,6 +345,10 @@ public sealed class MissionRunner
             info = queue.queueInfo;
         }
 
+        // The queue is stopped and idle: the drives are zeroed (the summary and run.jsonl's end record show it).
+        SimulatedVehicleState final = vehicle.Snapshot();
+        long zeroings = vehicle.Zeroings;
+
         RowResult[] rows =
         [
             .. info.Select(r => new RowResult(
@@ -263,22 +368,20 @@ public sealed class MissionRunner
             vehicle.Odometer,
             vehicle.Collided,
             vehicle.MinObstacleClearance,
-            interrupted,
+            interrupted ? signal : null,
             timedOut,
             stopReason,
+            final,
+            zeroings,
             recorder);
     }
 
-    /// <summary>Writes run.jsonl, trajectory.png and timing.png; returns the problems (a file that could not be written).</summary>
-    private List<string> WriteFiles(Mission mission, RunOutcome outcome, TickSummary ticks, double[] crossTrack, List<string> files)
+    /// <summary>Writes trajectory.png and timing.png (from the ticks kept in memory); adds to <paramref name="problems"/> a file that could not be written.</summary>
+    private void WritePictures(Mission mission, RunOutcome outcome, IReadOnlyList<TickSample> samples, TickSummary ticks, double[] crossTrack, List<string> files, List<string> problems)
     {
-        var problems = new List<string>();
-        IReadOnlyList<TickSample> samples = outcome.Recorder.Ticks;
         IReadOnlyList<StopMarker> stops = outcome.Recorder.Stops;
-        Write("run.jsonl", path => RunLog.Write(path, samples, crossTrack));
         Write("trajectory.png", path => MissionPlots.Trajectory(path, mission, samples, stops, outcome.EndPose, crossTrack));
         Write("timing.png", path => MissionPlots.Timing(path, mission, ticks, _options.VirtualTime));
-        return problems;
 
         void Write(string name, Action<string> write)
         {
@@ -305,8 +408,14 @@ public sealed class MissionRunner
         double Odometer,
         bool Collided,
         double MinClearance,
-        bool Interrupted,
+        PosixSignal? Signal,
         bool TimedOut,
         string? StopReason,
-        RunRecorder Recorder);
+        SimulatedVehicleState Final,
+        long Zeroings,
+        RunRecorder Recorder)
+    {
+        /// <summary>Whether a cancellation (Ctrl-C, SIGTERM) ended it.</summary>
+        public bool Interrupted => Signal is not null;
+    }
 }

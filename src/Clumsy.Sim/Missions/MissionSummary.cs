@@ -27,6 +27,14 @@ internal static class MissionSummary
             w.WriteLine("  The queue was stopped: " + stop + ".");
         }
 
+        if (facts.Signal is not null)
+        {
+            // The order of a stopped run: the vehicle first, the files after.
+            SimulatedVehicleState v = facts.Final;
+            string zeroed = v.CommandedSpeed == 0 ? "drives zeroed" : "DRIVES NOT ZEROED";
+            w.WriteLine(string.Create(inv, $"  Stopped first: queue stopped, {zeroed} (commanded speed {v.CommandedSpeed:0.###} mm/s, angle {v.CommandedAngle:0.####} rad) before the files were written."));
+        }
+
         w.WriteLine();
         w.WriteLine(string.Create(inv, $"  {"row",3}  {Pad("name", NameWidth)}  {"state",-7}  {"duration",9}  {"stopped_reason",14}  exception"));
         foreach (RowResult r in result.Rows)
@@ -73,22 +81,31 @@ internal static class MissionSummary
             w.WriteLine(string.Create(inv, $"Path: largest distance from the planned path {facts.MaxCrossTrack:0.0} mm (row {at.Row}, action {at.Action}, at {at.TimeNs / 1e9:0.00} s; xtrack in run.jsonl)"));
         }
 
-        w.WriteLine(string.Create(inv, $"Files: {string.Join(", ", result.OutputFiles)} ({facts.TickSamples} ticks recorded)"));
+        w.WriteLine(string.Create(inv, $"Files: {string.Join(", ", result.OutputFiles)} ({facts.TickSamples} ticks recorded, {facts.TicksWritten} streamed to run.jsonl, {facts.Dropped} dropped)"));
         foreach (string problem in facts.Problems)
         {
             w.WriteLine("  Not written: " + problem);
         }
 
-        string verdict = result.ExitCode switch
-        {
-            0 => "every row Done",
-            130 => "interrupted",
-            _ when facts.Problems.Count > 0 && done == result.Rows.Count => "an output file could not be written",
-            _ => string.Create(inv, $"{result.Rows.Count - done} row(s) not Done"),
-        };
+        string verdict = Verdict(result.ExitCode, result.Rows.Count, done, facts.Problems.Count > 0, facts.Signal);
         w.WriteLine(string.Create(inv, $"Result: {verdict}; exit code {result.ExitCode}"));
         w.Flush();
     }
+
+    /// <summary>The run's outcome in words, as the summary's last line and run.jsonl's end record say it.</summary>
+    /// <param name="exitCode">The exit code.</param>
+    /// <param name="rows">How many rows.</param>
+    /// <param name="done">How many of them are Done.</param>
+    /// <param name="problems">Whether an output file could not be written.</param>
+    /// <param name="signal">The signal that interrupted the run, or null.</param>
+    /// <returns>The words.</returns>
+    internal static string Verdict(int exitCode, int rows, int done, bool problems, string? signal) => exitCode switch
+    {
+        0 => "every row Done",
+        _ when signal is not null => $"interrupted ({signal})",
+        _ when problems && done == rows => "an output file could not be written",
+        _ => string.Create(CultureInfo.InvariantCulture, $"{rows - done} row(s) not Done"),
+    };
 
     /// <summary>An exception in one table cell: its type, and who stopped the task for a DriveStoppedException.</summary>
     private static string Describe(Exception ex) => ex is DriveStoppedException stopped
@@ -105,7 +122,7 @@ internal static class MissionSummary
 
 /// <summary>What the summary reports beyond <see cref="MissionResult"/>.</summary>
 /// <param name="Wall">Wall-clock time of the run.</param>
-/// <param name="TickSamples">Ticks recorded in run.jsonl.</param>
+/// <param name="TickSamples">Ticks recorded (in memory: the pictures' and the summary's).</param>
 /// <param name="Odometer">Distance driven, mm.</param>
 /// <param name="Collided">Whether the vehicle touched an obstacle.</param>
 /// <param name="MinClearance">Least clearance to an obstacle, mm (infinity if none).</param>
@@ -118,4 +135,16 @@ internal sealed record SummaryFacts(TimeSpan Wall, int TickSamples, double Odome
 
     /// <summary>The tick where it was largest, or null without ticks.</summary>
     public TickSample? MaxCrossTrackAt { get; init; }
+
+    /// <summary>Tick records streamed to run.jsonl.</summary>
+    public long TicksWritten { get; init; }
+
+    /// <summary>Records run.jsonl had to drop because its writer fell behind.</summary>
+    public long Dropped { get; init; }
+
+    /// <summary>The signal that interrupted the run (<c>SIGINT</c>, <c>SIGTERM</c>), or null.</summary>
+    public string? Signal { get; init; }
+
+    /// <summary>The vehicle's state once it was stopped, before the files were written.</summary>
+    public SimulatedVehicleState Final { get; init; }
 }

@@ -8,9 +8,12 @@ namespace Clumsy.Sim.Missions;
 /// places where something stopped the vehicle.
 /// </summary>
 /// <remarks>
-/// Samples are structs appended to a pre-sized list under a lock held for the append only: no
-/// allocation per tick beyond the list's occasional growth, and nothing is written anywhere until the
-/// mission has ended. Thread-safe.
+/// Samples are structs appended to a pre-sized list under a lock held for the append only, and, once
+/// <see cref="StreamTo"/> has been called, posted to the <see cref="RunLog"/> that streams them to
+/// <c>run.jsonl</c> (a bounded channel's <c>TryWrite</c>: the tick never waits for the disk). No
+/// allocation per tick beyond the list's occasional growth. The list stays: the plots and the summary
+/// at the end need every tick, and reading them back from the file would lose them with the file (a
+/// full disk) and cost a parse of it. Thread-safe.
 /// </remarks>
 internal sealed class RunRecorder
 {
@@ -28,6 +31,9 @@ internal sealed class RunRecorder
 
     /// <summary>The mission's start, on the vehicle's clock.</summary>
     private readonly long _t0;
+
+    /// <summary>Where ticks and stops are streamed to, from <see cref="StreamTo"/> until <see cref="EndStream"/>; null otherwise.</summary>
+    private RunLog? _log;
 
     /// <summary>Creates a recorder for a mission that starts at <paramref name="t0"/>.</summary>
     /// <param name="vehicle">The vehicle.</param>
@@ -77,6 +83,13 @@ internal sealed class RunRecorder
         }
     }
 
+    /// <summary>Streams every tick and stop recorded from now on to <paramref name="log"/>; called before the first DriveTask starts.</summary>
+    /// <param name="log">The open run log.</param>
+    public void StreamTo(RunLog log) => Volatile.Write(ref _log, log);
+
+    /// <summary>Stops streaming (the run has ended: no DriveTask runs any more); what is recorded later stays in memory only.</summary>
+    public void EndStream() => Volatile.Write(ref _log, null);
+
     /// <summary>Wraps a movement so that every tick of it is recorded as (<paramref name="row"/>, <paramref name="action"/>, <paramref name="phase"/>).</summary>
     /// <param name="movement">The movement (bound to the vehicle).</param>
     /// <param name="row">The row's index.</param>
@@ -94,17 +107,20 @@ internal sealed class RunRecorder
     public void MarkStop(int row, int action, StopKind kind, string label)
     {
         Pose p = _vehicle.TruePose;
+        var marker = new StopMarker(p.Timestamp - _t0, row, action, kind, label, p.X, p.Y, p.Heading);
         lock (_lock)
         {
-            _stops.Add(new StopMarker(p.Timestamp - _t0, row, action, kind, label, p.X, p.Y, p.Heading));
+            _stops.Add(marker);
         }
+
+        Volatile.Read(ref _log)?.Post(marker);
     }
 
     /// <summary>Records one tick; called on the loop thread right after the movement's <c>MoveNext()</c>.</summary>
     private void Record(int row, int action, string phase, long tickStart)
     {
         SimulatedVehicleState s = _vehicle.Snapshot();
-        Pose measured = _vehicle.LastPoseReading;
+        Pose read = _vehicle.LastPoseReading;
         long lateness = 0;
         if (DriveTask.Current is { } task)
         {
@@ -112,11 +128,13 @@ internal sealed class RunRecorder
             lateness = (tickStart - task.StartTimestamp) % period;
         }
 
-        var sample = new TickSample(s.Timestamp - _t0, row, action, phase, s, measured, lateness);
+        var sample = new TickSample(s.Timestamp - _t0, row, action, phase, s, read, lateness);
         lock (_lock)
         {
             _ticks.Add(sample);
         }
+
+        Volatile.Read(ref _log)?.Post(sample);
     }
 
     /// <summary>The wrapper: a movement of its own, so that the sequence stays bound to the vehicle.</summary>
@@ -161,9 +179,9 @@ internal sealed class RunRecorder
 /// <param name="Action">The action within the row.</param>
 /// <param name="Phase">The part of the action (<c>line</c>, <c>waitClear</c>, <c>line (resumed)</c>, …).</param>
 /// <param name="State">The vehicle's true state, commands included.</param>
-/// <param name="Measured">The last pose the localisation reported.</param>
+/// <param name="Read">The last pose a movement read (<see cref="SimulatedVehicle.LastPoseReading"/>: what <c>ReadPose</c> returned, with the localisation's noise).</param>
 /// <param name="LatenessNs">How late the tick started against its deadline <c>t0 + k·P</c>, ns.</param>
-internal readonly record struct TickSample(long TimeNs, int Row, int Action, string Phase, SimulatedVehicleState State, Pose Measured, long LatenessNs);
+internal readonly record struct TickSample(long TimeNs, int Row, int Action, string Phase, SimulatedVehicleState State, Pose Read, long LatenessNs);
 
 /// <summary>What stopped the vehicle.</summary>
 internal enum StopKind
