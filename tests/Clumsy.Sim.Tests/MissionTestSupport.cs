@@ -107,6 +107,28 @@ internal static class MissionTestSupport
     /// <summary>The kind of a run.jsonl record.</summary>
     public static string Kind(JsonElement record) => record.GetProperty("record").GetString()!;
 
+    /// <summary>The records of the whole lines of a file still being written (the last line may be half written).</summary>
+    public static List<JsonElement> ReadWholeLines(string path)
+    {
+        byte[] bytes;
+        using (var stream = new FileStream(path, FileMode.Open, FileAccess.Read, FileShare.ReadWrite | FileShare.Delete))
+        using (var copy = new MemoryStream())
+        {
+            stream.CopyTo(copy);
+            bytes = copy.ToArray();
+        }
+
+        int end = Array.LastIndexOf(bytes, (byte)'\n');
+        var records = new List<JsonElement>();
+        foreach (string line in System.Text.Encoding.UTF8.GetString(bytes, 0, end + 1).Split('\n', StringSplitOptions.RemoveEmptyEntries))
+        {
+            using JsonDocument doc = JsonDocument.Parse(line);
+            records.Add(doc.RootElement.Clone());
+        }
+
+        return records;
+    }
+
     /// <summary>The lines of a file that may still be open for writing by another thread or process.</summary>
     public static List<string> ReadLinesShared(string path)
     {
