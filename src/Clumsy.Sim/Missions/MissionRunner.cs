@@ -94,7 +94,7 @@ public sealed class MissionRunner
 
         DriveClock clock = _options.VirtualTime ? DriveClock.CreateVirtual() : DriveClock.RealTime;
         var wall = Stopwatch.StartNew();
-        var plan = new PlannedPath(mission);
+        PlannedPath plan;
         RunOutcome outcome;
         RunLog? log = null;
         try
@@ -105,6 +105,7 @@ public sealed class MissionRunner
                 var recorder = new RunRecorder(vehicle, clock.Timestamp);
                 _executor = new MissionExecutor(mission, vehicle, recorder);
                 _executor.Validate();
+                plan = new PlannedPath(mission); // after the checks: a movement's own check speaks first (src equals dst, …)
                 PrepareOutputFolder(_options.OutputDirectory);
                 log = OpenRunLog(mission, plan);
                 recorder.StreamTo(log);
