@@ -270,6 +270,37 @@ public sealed class RunLogTests(ITestOutputHelper output)
         Assert.All(file.Ticks, r => Assert.Equal(2, r.GetProperty("xtrack").GetDouble(), 6));
     }
 
+    [Fact]
+    public void RunLog_Post_AllocatesNothingPerTick()
+    {
+        using var temp = new TempFolder();
+        Mission mission = MissionLoader.LoadDefault();
+        var header = new RunLogHeader(mission.Name, mission.Source, 1, VirtualTime: false, DateTimeOffset.UtcNow, mission.TimeLimitMs, mission.Rows.Count);
+        using RunLog log = RunLog.Open(Path.Combine(temp.Path, "run.jsonl"), header, new PlannedPath(mission), waitWhenFull: false);
+        var sample = new TickSample(0, 0, 1, "line", new SimulatedVehicleState(0, 100, 2, 0.01, 500, 0.1, 0, 500, 0.1), new Pose(101, 2, 0.01, 0), 0);
+        const int Posts = 20_000;
+
+        // Warm up: the channel's ring grows to its working size, the code is compiled.
+        for (int i = 0; i < Posts; i++)
+        {
+            log.Post(sample);
+        }
+
+        long before = GC.GetAllocatedBytesForCurrentThread();
+        for (int i = 0; i < Posts; i++)
+        {
+            log.Post(sample);
+        }
+
+        long allocated = GC.GetAllocatedBytesForCurrentThread() - before;
+        log.Drain();
+        output.WriteLine($"{allocated} bytes allocated by {Posts} posts; {log.TicksWritten} written, {log.Dropped} dropped");
+
+        // Less than a byte a post: no object per tick (the smallest is 24 bytes). What the writer thread allocates is its own.
+        Assert.InRange(allocated, 0, Posts - 1);
+        Assert.Equal(2 * Posts, log.TicksWritten + log.Dropped);
+    }
+
     /// <summary>Waits (bounded) for the gate to be hit or the run to end; true if the gate was hit.</summary>
     private static bool WaitAny(ManualResetEventSlim hit, Task run)
     {
