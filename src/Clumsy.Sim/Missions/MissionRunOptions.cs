@@ -31,6 +31,9 @@ public sealed record MissionRunOptions
     /// the rows not run are skipped — and the run ends with what was recorded so far. Default: none.
     /// </summary>
     public CancellationToken Cancellation { get; init; }
+
+    /// <summary>Watches the run live (a dashboard); null: nobody. Default null. See <see cref="MissionObserver"/>.</summary>
+    public MissionObserver? Observer { get; init; }
 }
 
 /// <summary>How a mission run shows its progress.</summary>

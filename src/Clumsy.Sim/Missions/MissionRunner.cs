@@ -41,6 +41,9 @@ public sealed class MissionRunner
     /// <summary>The executor of the run, once it exists.</summary>
     private MissionExecutor? _executor;
 
+    /// <summary>What <see cref="MissionRunOptions.Observer"/> was given, once the rows are queued.</summary>
+    private MissionRunView? _view;
+
     /// <summary>Creates a runner.</summary>
     /// <param name="options">What to run and how.</param>
     /// <param name="output">Where progress and the summary go.</param>
@@ -95,7 +98,18 @@ public sealed class MissionRunner
             _executor.Validate();
             PrepareOutputFolder(_options.OutputDirectory);
             WriteHeader(mission);
-            outcome = RunQueue(mission, vehicle, recorder, _executor);
+            try
+            {
+                outcome = RunQueue(mission, vehicle, recorder, _executor);
+            }
+            finally
+            {
+                // The observer (a dashboard) hears of the end while the vehicle is still there to read.
+                if (_view is not null)
+                {
+                    _options.Observer?.Ended(_view);
+                }
+            }
         }
 
         wall.Stop();
@@ -197,6 +211,12 @@ public sealed class MissionRunner
                 foreach (RowSpec row in mission.Rows)
                 {
                     queue.Queue(row.Name, executor.BuildRow(row));
+                }
+
+                if (_options.Observer is { } observer)
+                {
+                    _view = new MissionRunView(mission, vehicle, queue, executor, t0);
+                    observer.Started(_view);
                 }
 
                 // Registered after the rows are queued: a stop skips every row not run yet (rows queued after a stop would run).

@@ -1,0 +1,152 @@
+using System.Globalization;
+using ClumsyCore;
+
+namespace Clumsy.Sim.Missions;
+
+/// <summary>
+/// Watches a mission run live (a dashboard, a test): told when the rows are queued and when the run is
+/// over, and given a <see cref="MissionRunView"/> to read the vehicle, the queue and the plan from.
+/// Set it in <see cref="MissionRunOptions.Observer"/>.
+/// </summary>
+/// <remarks>
+/// <para><b>Threads.</b> Both calls come on the thread of <see cref="MissionRunner.Run()"/>, which on a
+/// virtual clock takes part in it: while an observer's call runs, virtual time stands still. A call
+/// must return promptly; it may start a thread of the clock (<see cref="DriveClock.StartThread"/>) to
+/// pace virtual time, which must end by <see cref="Ended"/>. An exception from an observer ends the run
+/// as any other failure of the runner does.</para>
+/// <para>The observer must not drive the vehicle itself; it may act on it the way a program would:
+/// <see cref="SimpleAgvInterface.Pause"/>, <see cref="SimpleAgvInterface.Resume"/>,
+/// <see cref="SimpleAgvInterface.Stop"/>, <see cref="PilotBase.DriveStop"/>, from any thread.</para>
+/// </remarks>
+public abstract class MissionObserver
+{
+    /// <summary>The rows are queued and the run has begun (the first row may already be running).</summary>
+    /// <param name="run">The run.</param>
+    public virtual void Started(MissionRunView run)
+    {
+    }
+
+    /// <summary>
+    /// The run is over: every row has ended (or the run was stopped, or failed); called once for every
+    /// <see cref="Started"/>, also when the run throws. The queue is disposed by now; the vehicle is
+    /// not yet.
+    /// </summary>
+    /// <param name="run">The run.</param>
+    public virtual void Ended(MissionRunView run)
+    {
+    }
+}
+
+/// <summary>What a <see cref="MissionObserver"/> sees of a running mission: live views, read from any thread.</summary>
+/// <remarks>Thread-safe: every member may be read from any thread while the run goes on and after it.</remarks>
+public sealed class MissionRunView
+{
+    private readonly MissionExecutor _executor;
+
+    internal MissionRunView(Mission mission, SimulatedVehicle vehicle, SimpleAgvInterface queue, MissionExecutor executor, long startTimestamp)
+    {
+        _executor = executor;
+        MissionName = mission.Name;
+        Vehicle = vehicle;
+        Queue = queue;
+        StartTimestamp = startTimestamp;
+        var plans = new List<MissionPlannedPath>();
+        foreach ((RowSpec row, ActionSpec action) in mission.AllActions)
+        {
+            AgvPath? path = action switch
+            {
+                LineAction l => new AgvPath(PathSegment.Line(l.SrcX, l.SrcY, l.DstX, l.DstY)),
+                PathAction p => p.Path,
+                _ => null,
+            };
+            if (path is not null)
+            {
+                plans.Add(new MissionPlannedPath(row.Index, action.Index, path));
+            }
+        }
+
+        PlannedPaths = plans;
+        Obstacles = [.. mission.Obstacles.Select(o => new MissionObstacle(
+            o.Obstacle,
+            TimeSpan.FromMilliseconds(o.AppearAtMs),
+            o.DisappearAtMs is double d ? TimeSpan.FromMilliseconds(d) : null))];
+    }
+
+    /// <summary>The mission's name.</summary>
+    public string MissionName { get; }
+
+    /// <summary>The simulated vehicle the mission drives.</summary>
+    public SimulatedVehicle Vehicle { get; }
+
+    /// <summary>The queue the rows run on.</summary>
+    public SimpleAgvInterface Queue { get; }
+
+    /// <summary>The mission's start on <see cref="PilotBase.Clock"/> of the vehicle, ns.</summary>
+    public long StartTimestamp { get; }
+
+    /// <summary>The path each <c>line</c> and <c>path</c> action plans, in mission order.</summary>
+    public IReadOnlyList<MissionPlannedPath> PlannedPaths { get; }
+
+    /// <summary>The mission's obstacles with the mission time span they are in the world.</summary>
+    public IReadOnlyList<MissionObstacle> Obstacles { get; }
+
+    /// <summary>Every DriveTask the run has started so far, in order (their statistics are the run's tick timing).</summary>
+    public IReadOnlyList<DriveTask> DriveTasks => _executor.Tasks;
+
+    /// <summary>The part of the mission running now (<c>row 2 'dock', action 0 'approach' (line)</c>), or null before the first and after the last.</summary>
+    public string? CurrentActivity => _executor.Current is { } p
+        ? string.Create(CultureInfo.InvariantCulture, $"row {p.Row} '{p.RowName}', action {p.Action} '{p.ActionName}' ({p.Phase})")
+        : null;
+}
+
+/// <summary>The path one action of a mission plans.</summary>
+public sealed class MissionPlannedPath
+{
+    /// <summary>Creates the entry.</summary>
+    /// <param name="row">The row's index.</param>
+    /// <param name="action">The action's index within the row.</param>
+    /// <param name="path">The planned path.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="path"/> is null.</exception>
+    public MissionPlannedPath(int row, int action, AgvPath path)
+    {
+        ArgumentNullException.ThrowIfNull(path);
+        Row = row;
+        Action = action;
+        Path = path;
+    }
+
+    /// <summary>The row's index.</summary>
+    public int Row { get; }
+
+    /// <summary>The action's index within the row.</summary>
+    public int Action { get; }
+
+    /// <summary>The planned path, mm.</summary>
+    public AgvPath Path { get; }
+}
+
+/// <summary>An obstacle of a mission and when it is in the world.</summary>
+public sealed class MissionObstacle
+{
+    /// <summary>Creates the entry.</summary>
+    /// <param name="obstacle">The obstacle.</param>
+    /// <param name="appearAt">When it appears, from the mission's start.</param>
+    /// <param name="disappearAt">When it is taken away, from the mission's start; null: it stays.</param>
+    /// <exception cref="ArgumentNullException"><paramref name="obstacle"/> is null.</exception>
+    public MissionObstacle(Obstacle obstacle, TimeSpan appearAt, TimeSpan? disappearAt)
+    {
+        ArgumentNullException.ThrowIfNull(obstacle);
+        Obstacle = obstacle;
+        AppearAt = appearAt;
+        DisappearAt = disappearAt;
+    }
+
+    /// <summary>The obstacle.</summary>
+    public Obstacle Obstacle { get; }
+
+    /// <summary>When it appears, from the mission's start.</summary>
+    public TimeSpan AppearAt { get; }
+
+    /// <summary>When it is taken away, from the mission's start; null: it stays.</summary>
+    public TimeSpan? DisappearAt { get; }
+}
