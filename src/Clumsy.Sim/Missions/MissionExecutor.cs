@@ -43,6 +43,9 @@ internal sealed class MissionExecutor
     /// <summary>Every DriveTask started, in order.</summary>
     private readonly List<DriveTask> _tasks = [];
 
+    /// <summary>The stop conditions of every DriveTask started, by its id (for a live view: what a fired condition id means).</summary>
+    private readonly Dictionary<long, IReadOnlyList<ConditionSpec>> _conditionsOf = [];
+
     /// <summary>What happened in each action beyond its state, keyed by (row, action).</summary>
     private readonly Dictionary<(int Row, int Action), List<string>> _notes = [];
 
@@ -120,6 +123,18 @@ internal sealed class MissionExecutor
         lock (_lock)
         {
             return _notes.TryGetValue((row, action), out List<string>? list) ? list.ToArray() : [];
+        }
+    }
+
+    /// <summary>The type (<c>obstacle</c>, <c>timeout</c>) of the condition <paramref name="id"/> of a DriveTask this executor started, or null.</summary>
+    /// <param name="taskId">The task's <see cref="DriveTask.Id"/>.</param>
+    /// <param name="id">The condition's id (its <c>stopped_reason</c>).</param>
+    /// <returns>The type, or null if unknown.</returns>
+    public string? ConditionType(long taskId, int id)
+    {
+        lock (_lock)
+        {
+            return _conditionsOf.TryGetValue(taskId, out IReadOnlyList<ConditionSpec>? until) && id >= 1 && id <= until.Count ? until[id - 1].Type : null;
         }
     }
 
@@ -264,6 +279,7 @@ internal sealed class MissionExecutor
         lock (_lock)
         {
             _tasks.Add(task);
+            _conditionsOf[task.Id] = until;
         }
 
         foreach ((int id, _, IEnumerable<bool> sequence) in conditions)

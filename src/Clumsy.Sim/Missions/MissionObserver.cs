@@ -93,6 +93,19 @@ public sealed class MissionRunView
     /// <summary>Every DriveTask the run has started so far, in order (their statistics are the run's tick timing).</summary>
     public IReadOnlyList<DriveTask> DriveTasks => _executor.Tasks;
 
+    /// <summary>
+    /// What stopped a DriveTask of this run that ended by a condition: <c>obstacle</c> or <c>timeout</c>
+    /// (the condition's type in the mission file), or null for a task of another run or another reason.
+    /// </summary>
+    /// <param name="task">A task of <see cref="DriveTasks"/>.</param>
+    /// <returns>The condition's type, or null.</returns>
+    /// <exception cref="ArgumentNullException"><paramref name="task"/> is null.</exception>
+    public string? FiredConditionType(DriveTask task)
+    {
+        ArgumentNullException.ThrowIfNull(task);
+        return task.StopReason == StopReason.ConditionFired ? _executor.ConditionType(task.Id, task.stopped_reason) : null;
+    }
+
     /// <summary>The part of the mission running now (<c>row 2 'dock', action 0 'approach' (line)</c>), or null before the first and after the last.</summary>
     public string? CurrentActivity => _executor.Current is { } p
         ? string.Create(CultureInfo.InvariantCulture, $"row {p.Row} '{p.RowName}', action {p.Action} '{p.ActionName}' ({p.Phase})")

@@ -1,0 +1,289 @@
+using System.Globalization;
+using ClumsyCore;
+
+namespace Clumsy.Dashboard;
+
+/// <summary>
+/// What the dashboard keeps of one vehicle between updates: its trail, where and why it stopped, its
+/// tick statistics across DriveTasks, its scene and the last command's result.
+/// </summary>
+/// <remarks>Used on the update thread only, except <see cref="LastResult"/> (written by request threads; a reference swap).</remarks>
+internal sealed class VehicleTracker
+{
+    /// <summary>How far the vehicle must move before a new trail point is kept, mm.</summary>
+    private const double TrailStep = 20;
+
+    /// <summary>At most this many stops are kept (the latest).</summary>
+    private const int MaxStops = 200;
+
+    private readonly int _trailCapacity;
+    private readonly Queue<TrailPoint> _trail = new();
+    private readonly List<StopMark> _stops = [];
+    private readonly Dictionary<long, TaskEntry> _tasks = [];
+    private readonly Dictionary<(long Lower, long Upper), long> _merged = [];
+    private Dictionary<(long Lower, long Upper), long> _previous = [];
+    private CommandRecord? _lastResult;
+
+    public VehicleTracker(DashboardVehicle vehicle, int trailCapacity)
+    {
+        Vehicle = vehicle;
+        _trailCapacity = trailCapacity;
+    }
+
+    public DashboardVehicle Vehicle { get; }
+
+    /// <summary>The frame of the last update, or null before the first.</summary>
+    public VehicleFrame? Frame { get; private set; }
+
+    /// <summary>Why the last capture failed, or null.</summary>
+    public string? CaptureError { get; private set; }
+
+    /// <summary>The scene, once captured.</summary>
+    public VehicleScene? Scene { get; private set; }
+
+    /// <summary>The <see cref="DashboardVehicle.SceneVersion"/> the scene was captured at.</summary>
+    public long SceneVersionSeen { get; private set; } = long.MinValue;
+
+    /// <summary>The trail, oldest first.</summary>
+    public IReadOnlyCollection<TrailPoint> Trail => _trail;
+
+    /// <summary>Where the vehicle stopped, oldest first.</summary>
+    public IReadOnlyList<StopMark> Stops => _stops;
+
+    /// <summary>The tick statistics of the last update.</summary>
+    public TickView Ticks { get; private set; }
+
+    /// <summary>The last command sent from the page and what it did, or null.</summary>
+    public CommandRecord? LastResult
+    {
+        get => Volatile.Read(ref _lastResult);
+        set => Volatile.Write(ref _lastResult, value);
+    }
+
+    /// <summary>Captures the vehicle; returns whether its scene changed.</summary>
+    public bool Update()
+    {
+        bool sceneChanged = false;
+        try
+        {
+            long version = Vehicle.SceneVersion;
+            if (Scene is null || version != SceneVersionSeen)
+            {
+                Scene = Vehicle.CaptureScene();
+                SceneVersionSeen = version;
+                sceneChanged = true;
+            }
+
+            VehicleFrame frame = Vehicle.Capture();
+            Frame = frame;
+            CaptureError = null;
+            AddTrail(frame);
+            UpdateTicks(frame);
+        }
+#pragma warning disable CA1031 // A vehicle whose reading fails must not stop the page for the others: the error is shown instead.
+        catch (Exception ex)
+#pragma warning restore CA1031
+        {
+            CaptureError = $"{ex.GetType().Name}: {ex.Message}";
+        }
+
+        return sceneChanged;
+    }
+
+    private void AddTrail(VehicleFrame f)
+    {
+        if (_trail.Count > 0)
+        {
+            TrailPoint last = _lastPoint;
+            double dx = f.X - last.X;
+            double dy = f.Y - last.Y;
+            if ((dx * dx) + (dy * dy) < TrailStep * TrailStep)
+            {
+                return;
+            }
+        }
+
+        _lastPoint = new TrailPoint(f.Time.TotalSeconds, f.X, f.Y);
+        _trail.Enqueue(_lastPoint);
+        while (_trail.Count > _trailCapacity)
+        {
+            _trail.Dequeue();
+        }
+    }
+
+    private TrailPoint _lastPoint;
+
+    /// <summary>Merges the tasks' lateness histograms, notes the tasks that stopped, and the window's worst lateness.</summary>
+    private void UpdateTicks(VehicleFrame frame)
+    {
+        IReadOnlyList<DriveTask> tasks = Vehicle.DriveTasks;
+        bool changed = false;
+        foreach (DriveTask task in tasks)
+        {
+            if (_tasks.TryGetValue(task.Id, out TaskEntry? entry) && entry.Final)
+            {
+                continue;
+            }
+
+            entry ??= _tasks[task.Id] = new TaskEntry(task);
+            bool ended = task.IsCompleted;
+            DriveTaskStatistics stats = task.Statistics;
+            entry.Ticks = stats.Ticks;
+            entry.Overruns = stats.Overruns;
+            entry.MaxNs = stats.Lateness.MaxNs;
+            entry.Buckets = task.GetLatenessHistogram();
+            changed = true;
+            if (ended)
+            {
+                entry.Final = true;
+                NoteStop(task, frame);
+            }
+        }
+
+        if (!changed && Ticks.Count > 0)
+        {
+            Ticks = Ticks with { WindowMaxNs = null };
+            return;
+        }
+
+        _merged.Clear();
+        long count = 0;
+        long overruns = 0;
+        long max = 0;
+        foreach (TaskEntry e in _tasks.Values)
+        {
+            count += e.Ticks;
+            overruns += e.Overruns;
+            max = Math.Max(max, e.MaxNs);
+            foreach ((long lower, long upper, int n) in e.Buckets)
+            {
+                _merged[(lower, upper)] = _merged.GetValueOrDefault((lower, upper)) + n;
+            }
+        }
+
+        long? window = null;
+        foreach (KeyValuePair<(long Lower, long Upper), long> b in _merged)
+        {
+            if (b.Value > _previous.GetValueOrDefault(b.Key) && (window is null || b.Key.Upper > window))
+            {
+                window = b.Key.Upper;
+            }
+        }
+
+        (_previous, Dictionary<(long, long), long> spare) = (new Dictionary<(long Lower, long Upper), long>(_merged), _previous);
+        spare.Clear();
+        Ticks = new TickView(count, overruns, Percentile(0.5), Percentile(0.99), max, window);
+    }
+
+    /// <summary>The upper bound of the bucket where the share <paramref name="q"/> of the merged ticks is reached.</summary>
+    private long Percentile(double q)
+    {
+        long total = 0;
+        foreach (long n in _merged.Values)
+        {
+            total += n;
+        }
+
+        if (total == 0)
+        {
+            return 0;
+        }
+
+        long rank = (long)Math.Ceiling(q * total);
+        long seen = 0;
+        foreach (KeyValuePair<(long Lower, long Upper), long> b in _merged.OrderBy(b => b.Key.Lower))
+        {
+            seen += b.Value;
+            if (seen >= rank)
+            {
+                return b.Key.Upper;
+            }
+        }
+
+        return 0;
+    }
+
+    /// <summary>A task that ended other than by completing: a stop mark where the vehicle was then.</summary>
+    private void NoteStop(DriveTask task, VehicleFrame frame)
+    {
+        StopReason reason = task.StopReason;
+        if (reason is StopReason.Completed or StopReason.None)
+        {
+            return;
+        }
+
+        string why = reason switch
+        {
+            StopReason.ConditionFired => Vehicle is MissionDashboardVehicle m
+                ? m.DescribeCondition(task)
+                : string.Create(CultureInfo.InvariantCulture, $"condition {task.stopped_reason}"),
+            StopReason.DriveStop => "DriveStop",
+            StopReason.Watchdog => "watchdog",
+            StopReason.StopRequested => "stopped (cancel)",
+            StopReason.Faulted => "exception" + (task.Exception is { } ex ? ": " + ex.Message : string.Empty),
+            _ => reason.ToString(),
+        };
+
+        // Where the vehicle was when the stop was decided: the last trail point from before it, else now.
+        long t0 = frame.ClockTimestamp - DriveClock.ToNanoseconds(frame.Time);
+        double at = (task.StopTimestamp - t0) / 1e9;
+        (double x, double y) = (frame.X, frame.Y);
+        foreach (TrailPoint p in _trail)
+        {
+            if (p.Time <= at)
+            {
+                (x, y) = (p.X, p.Y);
+            }
+        }
+
+        _stops.Add(new StopMark(at, x, y, why, task.Name));
+        if (_stops.Count > MaxStops)
+        {
+            _stops.RemoveAt(0);
+        }
+    }
+
+    private sealed class TaskEntry(DriveTask task)
+    {
+        public DriveTask Task { get; } = task;
+
+        public bool Final { get; set; }
+
+        public long Ticks { get; set; }
+
+        public long Overruns { get; set; }
+
+        public long MaxNs { get; set; }
+
+        public IReadOnlyList<(long LowerNs, long UpperNs, int Count)> Buckets { get; set; } = [];
+    }
+}
+
+/// <summary>A point of a trail.</summary>
+/// <param name="Time">Seconds since the run's start.</param>
+/// <param name="X">mm.</param>
+/// <param name="Y">mm.</param>
+internal readonly record struct TrailPoint(double Time, double X, double Y);
+
+/// <summary>Where and why the vehicle stopped.</summary>
+/// <param name="Time">Seconds since the run's start.</param>
+/// <param name="X">mm.</param>
+/// <param name="Y">mm.</param>
+/// <param name="Why">What stopped it.</param>
+/// <param name="Task">The DriveTask that was stopped.</param>
+internal readonly record struct StopMark(double Time, double X, double Y, string Why, string Task);
+
+/// <summary>Tick statistics across a vehicle's DriveTasks.</summary>
+/// <param name="Count">Ticks.</param>
+/// <param name="Overruns">Overrunning ticks.</param>
+/// <param name="P50Ns">Median lateness (bucket upper bound), ns.</param>
+/// <param name="P99Ns">99th percentile, ns.</param>
+/// <param name="MaxNs">Worst, ns.</param>
+/// <param name="WindowMaxNs">The worst lateness of the ticks since the previous update, ns; null if no tick ran.</param>
+internal readonly record struct TickView(long Count, long Overruns, long P50Ns, long P99Ns, long MaxNs, long? WindowMaxNs);
+
+/// <summary>A command from the page and its result.</summary>
+/// <param name="Command">The command.</param>
+/// <param name="Result">What it did.</param>
+/// <param name="Sequence">Which command of the server's this was (1, 2, …).</param>
+internal sealed record CommandRecord(string Command, DashboardCommandResult Result, long Sequence);
