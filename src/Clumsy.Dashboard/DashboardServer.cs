@@ -64,8 +64,11 @@ public sealed class DashboardServer : IAsyncDisposable
         _app = app;
         Token = token;
         _token = Encoding.UTF8.GetBytes(token);
-        RequiresToken = options.RequireToken || !DashboardOptions.IsLoopback(options.Url);
+        RequiresToken = TokenRequired(options);
     }
+
+    /// <summary>Whether a server with these options requires the token: asked for, or bound beyond loopback.</summary>
+    internal static bool TokenRequired(DashboardOptions options) => options.RequireToken || !DashboardOptions.IsLoopback(options.Url);
 
     /// <summary>Where it listens, with the port it got (when <see cref="DashboardOptions.Url"/> asked for port 0).</summary>
     public Uri Address { get; private set; } = DashboardOptions.DefaultUrl;
