@@ -1,13 +1,14 @@
 using System.CommandLine;
 using System.CommandLine.Parsing;
 using System.Globalization;
+using Clumsy.Dashboard;
 using Clumsy.Sim.Missions;
 
 namespace Clumsy.Sim.Cli;
 
 /// <summary>
 /// The mission runner's command line (System.CommandLine): <c>[--mission FILE] [--virtual-time]
-/// [--seed N] [--out DIR]</c>, <c>--help</c>. Exit codes: 0 every row Done, 1 a row not Done, 2 a bad
+/// [--seed N] [--out DIR] [--dashboard] [--dashboard-url URL] [--dashboard-pace N]</c>, <c>--help</c>. Exit codes: 0 every row Done, 1 a row not Done, 2 a bad
 /// mission file or bad arguments (the message on the error writer), 130 interrupted (Ctrl-C).
 /// </summary>
 internal static class MissionCli
@@ -48,6 +49,29 @@ internal static class MissionCli
             DefaultValueFactory = _ => new DirectoryInfo("out"),
             CustomParser = PathParser("--out", path => new DirectoryInfo(path)),
         };
+        var dashboard = new Option<bool>("--dashboard")
+        {
+            Description = "Serve a live web view of the run (map, rows, tick timing; pause, resume, cancel, emergency stop) on http://127.0.0.1:5080/ and keep it up after the run until Ctrl-C. With --virtual-time the run is paced at the wall clock's speed (see --dashboard-pace).",
+        };
+        var dashboardUrl = new Option<Uri?>("--dashboard-url")
+        {
+            Description = "Where the dashboard listens (implies --dashboard): http://HOST:PORT/ with an IP address or localhost. Beyond loopback every button needs the token printed at start.",
+            HelpName = "URL",
+            CustomParser = ParseDashboardUrl,
+        };
+        var dashboardPace = new Option<double>("--dashboard-pace")
+        {
+            Description = "With --dashboard and --virtual-time: how many times as fast as the wall clock the run goes (1: real time; the run stays deterministic). Default 1.",
+            HelpName = "N",
+            DefaultValueFactory = _ => 1.0,
+        };
+        dashboardPace.Validators.Add(r =>
+        {
+            if (r.GetValueOrDefault<double>() is not (> 0 and <= 1000))
+            {
+                r.AddError("--dashboard-pace must be greater than 0 and at most 1000.");
+            }
+        });
         var root = new RootCommand(
             "Runs an AGV mission on the simulated steering-wheel vehicle: rows of movements on SimpleAgvInterface.Queue, "
             + "with obstacles, stop conditions and the SecurityCheck watchdog. Prints progress and a summary; writes a plot of "
@@ -57,6 +81,9 @@ internal static class MissionCli
         root.Options.Add(virtualTime);
         root.Options.Add(seed);
         root.Options.Add(outDir);
+        root.Options.Add(dashboard);
+        root.Options.Add(dashboardUrl);
+        root.Options.Add(dashboardPace);
         root.Subcommands.Add(FleetCli.Create(output, error, cancellation));
         root.SetAction(parsed =>
         {
@@ -70,9 +97,38 @@ internal static class MissionCli
                 TerminalWidth = terminalWidth,
                 Cancellation = cancellation,
             };
+            Uri? url = parsed.GetValue(dashboardUrl) ?? (parsed.GetValue(dashboard) ? DashboardOptions.DefaultUrl : null);
+            DashboardServer? server = null;
+            if (url is not null)
+            {
+                try
+                {
+                    server = StartDashboard(url, output, cancellation);
+                }
+                catch (IOException ex)
+                {
+                    error.WriteLine($"--dashboard: {ex.Message.TrimEnd('.')}; nothing was run.");
+                    return UsageError;
+                }
+
+                options = options with { Observer = new MissionDashboard(server, options.VirtualTime ? parsed.GetValue(dashboardPace) : null) };
+                if (options.VirtualTime)
+                {
+                    output.WriteLine(string.Create(CultureInfo.InvariantCulture, $"  virtual time is paced at {parsed.GetValue(dashboardPace):0.###}x the wall clock to be watched (--dashboard-pace); the run stays deterministic"));
+                }
+            }
+
             try
             {
-                return MissionRunner.Run(options, output).ExitCode;
+                int exit = MissionRunner.Run(options, output).ExitCode;
+                if (server is not null && !cancellation.IsCancellationRequested)
+                {
+                    output.WriteLine($"The run is over; the dashboard stays at {server.PageAddress} until Ctrl-C.");
+                    output.Flush();
+                    cancellation.WaitHandle.WaitOne();
+                }
+
+                return exit;
             }
             catch (MissionException ex)
             {
@@ -83,6 +139,10 @@ internal static class MissionCli
             {
                 error.WriteLine($"The output folder '{options.OutputDirectory}' cannot be used: {ex.Message.TrimEnd('.')}; nothing was run.");
                 return UsageError;
+            }
+            finally
+            {
+                server?.DisposeAsync().AsTask().GetAwaiter().GetResult();
             }
         });
 
@@ -105,6 +165,40 @@ internal static class MissionCli
             EnableDefaultExceptionHandler = false,
             ProcessTerminationTimeout = null,
         });
+    }
+
+    /// <summary>Starts the dashboard and says where it is (and the token, when its buttons need one).</summary>
+    /// <exception cref="IOException">It cannot listen there.</exception>
+    internal static DashboardServer StartDashboard(Uri url, TextWriter output, CancellationToken cancellation)
+    {
+        DashboardServer server = DashboardServer.StartAsync(new DashboardOptions { Url = url }, cancellation).GetAwaiter().GetResult();
+        output.WriteLine($"Dashboard: {server.PageAddress}");
+        if (server.RequiresToken)
+        {
+            output.WriteLine($"  listening beyond loopback: every button needs the token {server.Token} (it is in the address above)");
+        }
+
+        output.Flush();
+        return server;
+    }
+
+    /// <summary><c>--dashboard-url</c>: <c>http://HOST:PORT/</c>, checked as the dashboard will check it, with a plain message otherwise.</summary>
+    private static Uri? ParseDashboardUrl(ArgumentResult result)
+    {
+        if (result.Tokens.Count == 0)
+        {
+            return null;
+        }
+
+        string text = result.Tokens[^1].Value;
+        if (Uri.TryCreate(text, UriKind.Absolute, out Uri? uri) && uri.Scheme == Uri.UriSchemeHttp && uri.AbsolutePath == "/"
+            && (string.Equals(uri.Host, "localhost", StringComparison.OrdinalIgnoreCase) || System.Net.IPAddress.TryParse(uri.Host.Trim('[', ']'), out _)))
+        {
+            return uri;
+        }
+
+        result.AddError($"--dashboard-url must be http://HOST:PORT/ with an IP address or localhost (e.g. http://127.0.0.1:5080/); '{text}' is not.");
+        return null;
     }
 
     /// <summary>

@@ -13,6 +13,7 @@ using Microsoft.AspNetCore.Hosting.Server.Features;
 using Microsoft.AspNetCore.Http;
 using Microsoft.AspNetCore.Http.Features;
 using Microsoft.Extensions.DependencyInjection;
+using Microsoft.Extensions.Hosting;
 
 namespace Clumsy.Dashboard;
 
@@ -110,6 +111,10 @@ public sealed class DashboardServer : IAsyncDisposable
         string token = options.Token ?? Convert.ToHexStringLower(RandomNumberGenerator.GetBytes(16));
         WebApplicationBuilder builder = WebApplication.CreateEmptyBuilder(new WebApplicationOptions { ApplicationName = "Clumsy.Dashboard" });
         builder.WebHost.UseKestrelCore();
+
+        // Not the host's console lifetime: it would take Ctrl-C and SIGTERM for itself (stopping this server
+        // only) from the program that runs the vehicles, which must hear them to stop its queue first.
+        builder.Services.AddSingleton<IHostLifetime, QuietLifetime>();
         builder.WebHost.ConfigureKestrel(k =>
         {
             k.AddServerHeader = false;
@@ -760,6 +765,14 @@ public sealed class DashboardServer : IAsyncDisposable
     }
 
     private sealed record Subscriber(Channel<byte[]> Channel);
+
+    /// <summary>A host lifetime that leaves the process's signals alone: the server starts and stops when told.</summary>
+    private sealed class QuietLifetime : IHostLifetime
+    {
+        public Task WaitForStartAsync(CancellationToken cancellationToken) => Task.CompletedTask;
+
+        public Task StopAsync(CancellationToken cancellationToken) => Task.CompletedTask;
+    }
 
     /// <summary>Formats a number the way the page's JSON does (invariant), for messages.</summary>
     internal static string Invariant(FormattableString s) => s.ToString(CultureInfo.InvariantCulture);
