@@ -2,6 +2,7 @@ using System.CommandLine;
 using System.CommandLine.Parsing;
 using System.Globalization;
 using System.Runtime.InteropServices;
+using Clumsy.Dashboard;
 using Clumsy.Sim.Fleet;
 
 namespace Clumsy.Sim.Cli;
@@ -11,7 +12,7 @@ namespace Clumsy.Sim.Cli;
 /// for every vehicle and exit 0. Options: <c>--broker-port N</c> (the embedded broker, default 1883),
 /// <c>--broker mqtt://[user:password@]HOST:PORT</c> (an external broker; <c>mqtts://</c> for TLS),
 /// <c>--vehicles N</c> (serials sim1…simN, default 3), <c>--serials a,b</c>, <c>--manufacturer</c>,
-/// <c>--interface</c>, <c>--protocol-version</c>, <c>--watchdog-ms</c>.
+/// <c>--interface</c>, <c>--protocol-version</c>, <c>--watchdog-ms</c>, <c>--dashboard</c>, <c>--dashboard-url URL</c>.
 /// </summary>
 internal static class FleetCli
 {
@@ -38,8 +39,15 @@ internal static class FleetCli
                 r.AddError("--watchdog-ms must be between 1 and 60000.");
             }
         });
+        var dashboard = new Option<bool>("--dashboard") { Description = "Serve a live web view of the vehicles (map, orders, tick timing; pause, resume, cancel, emergency stop) on http://127.0.0.1:5080/." };
+        var dashboardUrl = new Option<Uri?>("--dashboard-url")
+        {
+            Description = "Where the dashboard listens (implies --dashboard): http://HOST:PORT/. Beyond loopback every button needs the token printed at start.",
+            HelpName = "URL",
+            CustomParser = MissionCli.ParseDashboardUrl,
+        };
         var command = new Command("fleet", "Runs simulated VDA 5050 vehicles on an MQTT broker (the embedded one unless --broker) until Ctrl-C or SIGTERM; then publishes OFFLINE for every vehicle and exits 0.");
-        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog })
+        foreach (Option o in new Option[] { brokerPort, broker, vehicles, serials, manufacturer, interfaceName, protocol, watchdog, dashboard, dashboardUrl })
         {
             command.Options.Add(o);
         }
@@ -67,12 +75,13 @@ internal static class FleetCli
                 BrokerPort = parsed.GetValue(brokerPort),
                 WatchdogTimeout = parsed.GetValue(watchdog) is int ms ? TimeSpan.FromMilliseconds(ms) : null,
             };
-            return Run(options, output, error, cancellation);
+            Uri? url = parsed.GetValue(dashboardUrl) ?? (parsed.GetValue(dashboard) ? DashboardOptions.DefaultUrl : null);
+            return Run(options, url, output, error, cancellation);
         });
         return command;
     }
 
-    private static int Run(FleetOptions options, TextWriter output, TextWriter error, CancellationToken cancellation)
+    private static int Run(FleetOptions options, Uri? dashboardUrl, TextWriter output, TextWriter error, CancellationToken cancellation)
     {
         using var stop = CancellationTokenSource.CreateLinkedTokenSource(cancellation);
         using PosixSignalRegistration term = PosixSignalRegistration.Create(PosixSignal.SIGTERM, ctx =>
@@ -91,8 +100,30 @@ internal static class FleetCli
             return 1;
         }
 
+        DashboardServer? server = null;
+        List<FleetDashboardVehicle> shown = [];
         try
         {
+            if (dashboardUrl is not null)
+            {
+                try
+                {
+                    server = MissionCli.StartDashboard(dashboardUrl, output, stop.Token);
+                }
+                catch (IOException ex)
+                {
+                    error.WriteLine($"fleet: --dashboard: {ex.Message.TrimEnd('.')}");
+                    return 1;
+                }
+
+                foreach ((SimulatedVehicle sim, Vda5050.Vda5050Vehicle vehicle) in host.Vehicles)
+                {
+                    var view = new FleetDashboardVehicle(sim, vehicle);
+                    shown.Add(view);
+                    server.Add(view);
+                }
+            }
+
             // The broker's address only: credentials are never printed.
             string where = $"{host.Host}:{host.Port}";
             output.WriteLine($"{options.Serials.Count} vehicles on the broker at {where} ({(options.Broker is null ? "embedded" : "external")}); Ctrl-C stops them.");
@@ -107,6 +138,12 @@ internal static class FleetCli
         }
         finally
         {
+            server?.DisposeAsync().AsTask().GetAwaiter().GetResult();
+            foreach (FleetDashboardVehicle view in shown)
+            {
+                view.Dispose();
+            }
+
             host.DisposeAsync().AsTask().GetAwaiter().GetResult();
             output.WriteLine("every vehicle OFFLINE; stopped.");
         }

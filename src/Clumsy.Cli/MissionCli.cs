@@ -183,7 +183,7 @@ internal static class MissionCli
     }
 
     /// <summary><c>--dashboard-url</c>: <c>http://HOST:PORT/</c>, checked as the dashboard will check it, with a plain message otherwise.</summary>
-    private static Uri? ParseDashboardUrl(ArgumentResult result)
+    internal static Uri? ParseDashboardUrl(ArgumentResult result)
     {
         if (result.Tokens.Count == 0)
         {

@@ -67,6 +67,9 @@ internal sealed class FleetHost : IAsyncDisposable
     /// <summary>The broker's port.</summary>
     public int Port { get; private set; }
 
+    /// <summary>The vehicles: each one's simulated body and its VDA 5050 vehicle (for the dashboard).</summary>
+    public IReadOnlyList<(SimulatedVehicle Sim, Vda5050Vehicle Vehicle)> Vehicles => _members.Select(m => (m.Sim, m.Vehicle)).ToList();
+
     /// <summary>The vehicles' MQTT clients.</summary>
     public IReadOnlyList<Vda5050MqttClient> Clients => _members.Select(m => m.Mqtt).ToList();
 
