@@ -8,7 +8,7 @@ namespace Clumsy.Sim.Cli;
 
 /// <summary>
 /// The mission runner's command line (System.CommandLine): <c>[--mission FILE] [--virtual-time]
-/// [--seed N] [--out DIR] [--dashboard] [--dashboard-url URL] [--dashboard-pace N]</c>, <c>--help</c>. Exit codes: 0 every row Done, 1 a row not Done, 2 a bad
+/// [--seed N] [--out DIR] [--dashboard] [--dashboard-url URL] [--dashboard-pace N] [--replay FILE]</c>, <c>--help</c>. Exit codes: 0 every row Done, 1 a row not Done, 2 a bad
 /// mission file or bad arguments (the message on the error writer), 130 interrupted (Ctrl-C).
 /// </summary>
 internal static class MissionCli
@@ -72,6 +72,12 @@ internal static class MissionCli
                 r.AddError("--dashboard-pace must be greater than 0 and at most 1000.");
             }
         });
+        var replay = new Option<FileInfo?>("--replay")
+        {
+            Description = "Instead of running a mission, show a finished run's run.jsonl on the dashboard (--dashboard-url to change where) and scrub through it, until Ctrl-C.",
+            HelpName = "FILE",
+            CustomParser = PathParser("--replay", path => new FileInfo(path)),
+        };
         var root = new RootCommand(
             "Runs an AGV mission on the simulated steering-wheel vehicle: rows of movements on SimpleAgvInterface.Queue, "
             + "with obstacles, stop conditions and the SecurityCheck watchdog. Prints progress and a summary; writes a plot of "
@@ -84,6 +90,7 @@ internal static class MissionCli
         root.Options.Add(dashboard);
         root.Options.Add(dashboardUrl);
         root.Options.Add(dashboardPace);
+        root.Options.Add(replay);
         root.Subcommands.Add(FleetCli.Create(output, error, cancellation));
         root.SetAction(parsed =>
         {
@@ -98,6 +105,11 @@ internal static class MissionCli
                 Cancellation = cancellation,
             };
             Uri? url = parsed.GetValue(dashboardUrl) ?? (parsed.GetValue(dashboard) ? DashboardOptions.DefaultUrl : null);
+            if (parsed.GetValue(replay) is { } replayFile)
+            {
+                return Replay(replayFile.FullName, url ?? DashboardOptions.DefaultUrl, output, error, cancellation);
+            }
+
             DashboardServer? server = null;
             if (url is not null)
             {
@@ -165,6 +177,46 @@ internal static class MissionCli
             EnableDefaultExceptionHandler = false,
             ProcessTerminationTimeout = null,
         });
+    }
+
+    /// <summary><c>--replay FILE</c>: a finished run on the dashboard, until Ctrl-C.</summary>
+    private static int Replay(string file, Uri url, TextWriter output, TextWriter error, CancellationToken cancellation)
+    {
+        RunLogReplay replay;
+        try
+        {
+            replay = RunLogReplay.Load(file);
+        }
+        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException or InvalidDataException)
+        {
+            error.WriteLine($"--replay: {ex.Message.TrimEnd('.')}.");
+            return UsageError;
+        }
+
+        DashboardServer server;
+        try
+        {
+            server = StartDashboard(url, output, cancellation);
+        }
+        catch (IOException ex)
+        {
+            error.WriteLine($"--dashboard: {ex.Message.TrimEnd('.')}.");
+            return UsageError;
+        }
+
+        try
+        {
+            server.Add(replay);
+            server.SetTimeline(replay);
+            output.WriteLine(string.Create(CultureInfo.InvariantCulture, $"Replaying {file}: {replay.SampleCount} ticks, {replay.Duration.TotalSeconds:0.0} s ({replay.SkippedLines} other lines skipped); Ctrl-C to quit."));
+            output.Flush();
+            cancellation.WaitHandle.WaitOne();
+            return 0;
+        }
+        finally
+        {
+            server.DisposeAsync().AsTask().GetAwaiter().GetResult();
+        }
     }
 
     /// <summary>Starts the dashboard and says where it is (and the token, when its buttons need one).</summary>

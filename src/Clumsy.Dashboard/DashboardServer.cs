@@ -51,6 +51,7 @@ public sealed class DashboardServer : IAsyncDisposable
     private VehicleTracker[] _trackers = [];
     private Subscriber[] _subscribers = [];
     private ITimer? _timer;
+    private IDashboardTimeline? _timeline;
     private int _updating;
     private long _sequence;
     private long _sceneVersion;
@@ -199,6 +200,10 @@ public sealed class DashboardServer : IAsyncDisposable
         }
     }
 
+    /// <summary>Gives the page a timeline to scrub (a replay), or takes it away (null).</summary>
+    /// <param name="timeline">The timeline, or null.</param>
+    public void SetTimeline(IDashboardTimeline? timeline) => Volatile.Write(ref _timeline, timeline);
+
     /// <summary>Makes one update now (as the timer does): reads every vehicle and sends the result to every stream.</summary>
     /// <remarks>For tests and programs that drive time themselves; an update already running makes this return at once.</remarks>
     public void UpdateNow() => OnTimer();
@@ -345,6 +350,15 @@ public sealed class DashboardServer : IAsyncDisposable
             w.WriteNumber("seq", seq);
             w.WriteNumber("sceneVersion", Volatile.Read(ref _sceneVersion));
             w.WriteBoolean("requiresToken", RequiresToken);
+            if (Volatile.Read(ref _timeline) is { } timeline)
+            {
+                w.WriteStartObject("timeline");
+                w.WriteNumber("t", Math.Round(timeline.Position.TotalSeconds, 3));
+                w.WriteNumber("duration", Math.Round(timeline.Duration.TotalSeconds, 3));
+                w.WriteBoolean("playing", timeline.Playing);
+                w.WriteEndObject();
+            }
+
             w.WriteStartArray("vehicles");
             foreach (VehicleTracker t in trackers)
             {
@@ -598,6 +612,12 @@ public sealed class DashboardServer : IAsyncDisposable
         }
 
         string[] parts = path.Split('/', StringSplitOptions.RemoveEmptyEntries);
+        if (parts.Length == 3 && parts[0] == "api" && parts[1] == "timeline")
+        {
+            await HandleTimelineAsync(context, parts[2]).ConfigureAwait(false);
+            return;
+        }
+
         DashboardCommand? command = parts.Length == 4 && parts[0] == "api" && parts[1] == "vehicles" ? parts[3] switch
         {
             "pause" => DashboardCommand.Pause,
@@ -640,6 +660,44 @@ public sealed class DashboardServer : IAsyncDisposable
 
         tracker.LastResult = new CommandRecord(parts[3], result, Interlocked.Increment(ref _commands));
         await Json(response, result.Accepted ? StatusCodes.Status200OK : StatusCodes.Status409Conflict, result.Accepted, result.Message).ConfigureAwait(false);
+    }
+
+    /// <summary><c>POST /api/timeline/{play|pause|seek}</c> (<c>seek?t=SECONDS</c>); a seek starts the trails afresh.</summary>
+    private async Task HandleTimelineAsync(HttpContext context, string verb)
+    {
+        if (Volatile.Read(ref _timeline) is not { } timeline)
+        {
+            await Json(context.Response, StatusCodes.Status404NotFound, false, "no timeline on this dashboard (only a replay has one)").ConfigureAwait(false);
+            return;
+        }
+
+        switch (verb)
+        {
+            case "play":
+                timeline.Play();
+                break;
+            case "pause":
+                timeline.Pause();
+                break;
+            case "seek" when double.TryParse(context.Request.Query["t"].ToString(), NumberStyles.Float, CultureInfo.InvariantCulture, out double t) && double.IsFinite(t):
+                timeline.Seek(TimeSpan.FromSeconds(Math.Clamp(t, 0, timeline.Duration.TotalSeconds)));
+                lock (_lock)
+                {
+                    foreach (VehicleTracker tracker in _trackers)
+                    {
+                        tracker.ResetTrail();
+                    }
+
+                    _sceneVersion++; // the page takes the (new) trails from the scene
+                }
+
+                break;
+            default:
+                await Json(context.Response, StatusCodes.Status404NotFound, false, "POST /api/timeline/{play|pause|seek?t=SECONDS}").ConfigureAwait(false);
+                return;
+        }
+
+        await Json(context.Response, StatusCodes.Status200OK, true, Invariant($"at {timeline.Position.TotalSeconds:0.0} s of {timeline.Duration.TotalSeconds:0.0} s{(timeline.Playing ? ", playing" : string.Empty)}")).ConfigureAwait(false);
     }
 
     private bool TokenMatches(string given)

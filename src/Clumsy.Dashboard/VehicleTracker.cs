@@ -90,8 +90,19 @@ internal sealed class VehicleTracker
         return sceneChanged;
     }
 
+    /// <summary>Forgets the trail (a replay jumped); the next update starts it again. Called under the server's lock; the trail is the update thread's, so it is cleared there.</summary>
+    public void ResetTrail() => Volatile.Write(ref _resetTrail, true);
+
+    private bool _resetTrail;
+
     private void AddTrail(VehicleFrame f)
     {
+        if (Volatile.Read(ref _resetTrail))
+        {
+            Volatile.Write(ref _resetTrail, false);
+            _trail.Clear();
+        }
+
         if (_trail.Count > 0)
         {
             TrailPoint last = _lastPoint;

@@ -65,8 +65,34 @@
       if (!s.vehicles.some(v => v.id === id)) { cards.get(id).root.remove(); cards.delete(id); }
     }
     if (document.getElementById('follow').checked) fit();
+    updateTimeline(s.timeline);
     dirty = true;
   }
+
+  // ---- a replay's timeline (only when the server has one) ----
+  const timeline = document.getElementById('timeline'), scrub = document.getElementById('scrub');
+  const play = document.getElementById('play'), when = document.getElementById('when');
+  let scrubbing = false, lastSeek = 0;
+  function updateTimeline(t) {
+    timeline.hidden = !t;
+    if (!t) return;
+    scrub.max = String(t.duration);
+    if (!scrubbing) scrub.value = String(t.t);
+    play.textContent = t.playing ? 'hold' : 'play';
+    when.textContent = `${t.t.toFixed(1)} s of ${t.duration.toFixed(1)} s`;
+  }
+  function post(path) {
+    const headers = { 'X-Clumsy-Request': '1' };
+    if (token) headers['X-Clumsy-Token'] = token;
+    return fetch(path, { method: 'POST', headers }).catch(() => null);
+  }
+  play.addEventListener('click', () => post(`api/timeline/${play.textContent === 'hold' ? 'pause' : 'play'}`));
+  scrub.addEventListener('input', () => {
+    scrubbing = true;
+    const now = Date.now();
+    if (now - lastSeek > 100) { lastSeek = now; post(`api/timeline/seek?t=${scrub.value}`); }
+  });
+  scrub.addEventListener('change', () => { post(`api/timeline/seek?t=${scrub.value}`).then(() => { scrubbing = false; }); });
 
   // ---- the cards ----
   function card(id) {
