@@ -257,6 +257,7 @@ public sealed class DashboardServer : IAsyncDisposable
             return;
         }
 
+        long started = System.Diagnostics.Stopwatch.GetTimestamp();
         try
         {
             VehicleTracker[] trackers;
@@ -323,11 +324,18 @@ public sealed class DashboardServer : IAsyncDisposable
         }
         finally
         {
+            Interlocked.Add(ref _updateTicks, System.Diagnostics.Stopwatch.GetTimestamp() - started);
             Volatile.Write(ref _updating, 0);
         }
     }
 
     private long _sentSceneVersion = -1;
+
+    /// <summary>Stopwatch ticks spent in updates, for <see cref="UpdateTime"/>.</summary>
+    private long _updateTicks;
+
+    /// <summary>The wall-clock time spent making updates so far (reading the vehicles, writing and queueing the JSON); the benchmark reads it.</summary>
+    internal TimeSpan UpdateTime => System.Diagnostics.Stopwatch.GetElapsedTime(0, Interlocked.Read(ref _updateTicks));
 
     private static byte[] Event(string name, byte[] json)
     {
@@ -348,6 +356,7 @@ public sealed class DashboardServer : IAsyncDisposable
         {
             w.WriteStartObject();
             w.WriteNumber("seq", seq);
+            w.WriteNumber("wall", DateTimeOffset.UtcNow.ToUnixTimeMilliseconds()); // when this update was made (the page's staleness, the benchmark's latency)
             w.WriteNumber("sceneVersion", Volatile.Read(ref _sceneVersion));
             w.WriteBoolean("requiresToken", RequiresToken);
             if (Volatile.Read(ref _timeline) is { } timeline)
