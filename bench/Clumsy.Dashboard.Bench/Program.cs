@@ -22,6 +22,15 @@ const string Chromium = "/usr/bin/chromium";
 const string Driver = "/usr/bin/chromedriver";
 Console.WriteLine($"dashboard bench: {vehicles} vehicles, {seconds} s per phase, {Environment.ProcessorCount} cores");
 
+// The browser first (on a blank page), so that its start does not compete with the vehicles.
+string profile = Path.Combine(Path.GetTempPath(), "clumsy-dashboard-bench-" + Guid.NewGuid().ToString("N"));
+ChromeDriverService service = ChromeDriverService.CreateDefaultService(Path.GetDirectoryName(Driver)!, Path.GetFileName(Driver));
+service.HideCommandPromptWindow = true;
+service.SuppressInitialDiagnosticInformation = true;
+var options = new ChromeOptions { BinaryLocation = Chromium };
+options.AddArguments("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1440,900", "--user-data-dir=" + profile, "--no-first-run");
+ChromeDriver driver = new(service, options, TimeSpan.FromSeconds(300));
+
 var fleet = new List<(SimulatedVehicle Sim, Vda5050Vehicle Vehicle)>();
 for (int i = 0; i < vehicles; i++)
 {
@@ -66,17 +75,9 @@ foreach (FleetDashboardVehicle v in views)
     server.Add(v);
 }
 
-string profile = Path.Combine(Path.GetTempPath(), "clumsy-dashboard-bench-" + Guid.NewGuid().ToString("N"));
-ChromeDriverService service = ChromeDriverService.CreateDefaultService(Path.GetDirectoryName(Driver)!, Path.GetFileName(Driver));
-service.HideCommandPromptWindow = true;
-service.SuppressInitialDiagnosticInformation = true;
-var options = new ChromeOptions { BinaryLocation = Chromium };
-options.AddArguments("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1440,900", "--user-data-dir=" + profile, "--no-first-run");
-ChromeDriver? driver = null;
 var report = new StringBuilder();
 try
 {
-    driver = new ChromeDriver(service, options, TimeSpan.FromSeconds(120));
     driver.Navigate().GoToUrl(server.PageAddress);
     ChromeDriver js = driver;
     DateTime until = DateTime.UtcNow.AddSeconds(60);
@@ -103,6 +104,10 @@ try
     long pageUpdates = Convert.ToInt64(js.ExecuteScript("return window.clumsyUpdates;"), CultureInfo.InvariantCulture);
     string[] errors = [.. driver.Manage().Logs.GetLog(LogType.Browser).Where(e => e.Level >= LogLevel.Warning).Select(e => e.Message)];
     driving = fleet.Count(f => f.Sim.ActualSpeed > 0);
+    foreach (string why in fleet.Select(f => f.Vehicle.GetState()).Where(st => !st.Driving).Select(st => string.Join("; ", st.Errors.Select(e => $"{e.ErrorType}: {e.ErrorDescription}"))).Distinct().Take(5))
+    {
+        Console.WriteLine("  not driving: " + why);
+    }
 
     double interval = 50;
     double p50 = Percentile(delays, 0.5), p99 = Percentile(delays, 0.99), max = delays.Length == 0 ? double.NaN : delays[^1];
@@ -134,13 +139,13 @@ finally
     List<int> browser = driverPid > 0 ? Descendants(driverPid) : [];
     try
     {
-        driver?.Quit();
+        driver.Quit();
     }
     catch (WebDriverException)
     {
     }
 
-    driver?.Dispose();
+    driver.Dispose();
     service.Dispose();
     foreach (int pid in browser.Append(driverPid).Where(p => p > 0))
     {
