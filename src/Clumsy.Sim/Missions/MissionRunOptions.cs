@@ -43,6 +43,9 @@ public sealed record MissionRunOptions
     /// and of <c>run.jsonl</c>'s end record. Default null: a cancellation counts as Ctrl-C (SIGINT, 130).
     /// </summary>
     public Func<PosixSignal>? CancellationSignal { get; init; }
+
+    /// <summary>Watches the run live (a dashboard); null: nobody. Default null. See <see cref="MissionObserver"/>.</summary>
+    public MissionObserver? Observer { get; init; }
 }
 
 /// <summary>How a mission run shows its progress.</summary>
