@@ -27,11 +27,39 @@ command -v jq >/dev/null || { echo "eng/mutation.sh: jq is needed to read the re
 dotnet tool restore
 dotnet build tests/ClumsyCore.Tests/ClumsyCore.Tests.csproj   # fail here, readably, if the build is broken
 
+# The tests each mutant may run (a vstest filter, as `dotnet test --filter`). With coverage analysis
+# perTest nearly every ClumsyCore test covers every engine mutant (each one builds a pilot and runs
+# a DriveTask), so the whole suite ran for nearly every mutant, about 5 s each: hours a folder on
+# this machine. By default a folder's mutants run only the tests meant to catch them: the tests of
+# the folder's own namespace plus the safety and fault tests that exercise it. A subset kills fewer
+# mutants than the whole suite would, so a score measured this way is a lower bound.
+# MUTATION_FILTER=all uses stryker-config.json's filter (the whole suite but the long runs);
+# MUTATION_FILTER='...' any other vstest filter.
+t=ClumsyCore.Tests
+safety="FullyQualifiedName~$t.Safety.|FullyQualifiedName~$t.Reliability.FaultInjectionTests|FullyQualifiedName~$t.Reliability.NestedAndMisuseTests"
+case "$folder" in
+  # LateWriteRaceTests: 3,000 real-time stop races, 6 s a run (and timing-sensitive on a loaded
+  # machine); the zeroing it checks is covered by PilotStopTests, the safety and the fault tests.
+  Pilot) filter="(FullyQualifiedName~$t.Pilot.|$safety)&FullyQualifiedName!~$t.Pilot.LateWriteRaceTests" ;;
+  Scheduling) filter="FullyQualifiedName~$t.Scheduling.|$safety" ;;
+  Movements) filter="FullyQualifiedName~$t.Movements.|FullyQualifiedName~$t.Safety." ;;
+  Interface) filter="FullyQualifiedName~$t.Queueing.|FullyQualifiedName~$t.Interface.|$safety" ;;
+  *) filter="" ;;
+esac
+filter="${MUTATION_FILTER:-$filter}"
+config=stryker-config.json
+if [ -n "$filter" ] && [ "$filter" != all ]; then
+  config="stryker-config.${folder}.tmp.json"   # beside the real one: Stryker resolves its paths from there
+  trap 'rm -f "$config"' EXIT
+  jq --arg f "$filter" '."stryker-config"."test-case-filter" = $f' stryker-config.json >"$config"
+fi
+echo "eng/mutation.sh: $folder, test filter: $(jq -r '."stryker-config"."test-case-filter"' "$config")"
+
 out="StrykerOutput/${folder}-$(date -u +%Y%m%dT%H%M%SZ)"
 start=$(date +%s)
 # Stryker exits non-zero only below the config's break threshold (0): a low score is still reported.
 dotnet tool run dotnet-stryker \
-  --config-file stryker-config.json \
+  --config-file "$config" \
   --mutate "**/${folder}/**/*.cs" \
   --concurrency "${STRYKER_CONCURRENCY:-1}" \
   --output "$out" \
