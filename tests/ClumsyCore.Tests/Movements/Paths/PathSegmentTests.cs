@@ -282,9 +282,8 @@ public sealed class PathSegmentTests
         var e = Assert.Throws<ArgumentException>(() => new AgvPath(PathSegment.Line(-5e8, 0, 5e8, 0)));
         Assert.StartsWith("PathSegment: a segment of 1000000000 mm is too long to sample every 5 mm (more than 2000000 samples).", e.Message);
 
-        // Exactly the limit: 2,000,000 steps of 5 mm are accepted.
-        var b = new SampleBuffer();
-        PathSegment.Line(0, 0, 1e7, 0).Sample(5, b);
-        Assert.Equal(2_000_001, b.Count);
+        // One step over the limit is refused before anything is sampled. (Exactly the limit is accepted,
+        // but sampling 2,000,001 points takes seconds, too long for a test every mutant runs.)
+        Assert.Throws<ArgumentException>(() => new AgvPath(PathSegment.Line(0, 0, 1e7 + 5, 0)));
     }
 }
