@@ -4,7 +4,10 @@
 # .config/dotnet-tools.json, the settings are in stryker-config.json.
 #
 #   eng/mutation.sh Movements        # or Scheduling, Pilot, Interface, Configuration
+#   eng/mutation.sh Movements ProtectiveFieldCheck.cs 'Paths/*.cs'   # only these files of the folder
 #
+# A folder can take hours on a loaded machine (Stryker starts a test host per test run); giving
+# files measures a folder in parts, in separate sessions if need be. The summary is per file too.
 # Stryker runs with one test runner (the machine has 2 cores, shared); STRYKER_CONCURRENCY=2
 # overrides that on a machine of one's own. Reports go to StrykerOutput/<folder>-<time>/reports/
 # (mutation-report.html to read, mutation-report.json for the figures printed at the end).
@@ -18,10 +21,19 @@ folder="${folder%/}"
 case " $folders " in
   *" $folder "*) ;;
   *)
-    echo "usage: eng/mutation.sh FOLDER   (FOLDER: one of $folders, under src/ClumsyCore)" >&2
+    echo "usage: eng/mutation.sh FOLDER [FILE_GLOB...]   (FOLDER: one of $folders, under src/ClumsyCore; FILE_GLOB relative to it)" >&2
     exit 2
     ;;
 esac
+shift
+mutate=()
+if [ "$#" -eq 0 ]; then
+  mutate=(--mutate "**/${folder}/**/*.cs")
+else
+  for glob in "$@"; do
+    mutate+=(--mutate "**/${folder}/${glob}")
+  done
+fi
 command -v jq >/dev/null || { echo "eng/mutation.sh: jq is needed to read the report (apt-get install jq)" >&2; exit 2; }
 
 dotnet tool restore
@@ -55,12 +67,12 @@ if [ -n "$filter" ] && [ "$filter" != all ]; then
 fi
 echo "eng/mutation.sh: $folder, test filter: $(jq -r '."stryker-config"."test-case-filter"' "$config")"
 
-out="StrykerOutput/${folder}-$(date -u +%Y%m%dT%H%M%SZ)"
+out="StrykerOutput/${folder}$([ "$#" -gt 0 ] && echo -part)-$(date -u +%Y%m%dT%H%M%SZ)"
 start=$(date +%s)
 # Stryker exits non-zero only below the config's break threshold (0): a low score is still reported.
 dotnet tool run dotnet-stryker \
   --config-file "$config" \
-  --mutate "**/${folder}/**/*.cs" \
+  "${mutate[@]}" \
   --concurrency "${STRYKER_CONCURRENCY:-1}" \
   --output "$out" \
   --log-to-file
@@ -78,4 +90,16 @@ jq -r --arg folder "/src/ClumsyCore/${folder}/" --arg elapsed "$elapsed" '
     "mutation score: " + (if $valid == 0 then "n/a" else ((($k + $t) * 10000 / $valid | round) / 100 | tostring) + " %" end)
       + " (\($k + $t) of \($valid)); \($elapsed) s"
 ' "$report" | sed "s|^|${folder}: |"
+# The same per file (only files with mutants tested or not covered).
+jq -r --arg folder "/src/ClumsyCore/${folder}/" '
+  .files | to_entries[] | select(.key | contains($folder))
+  | (.key | sub(".*/src/ClumsyCore/"; "")) as $f
+  | [ .value.mutants[] | .status ] as $s
+  | def n(x): [ $s[] | select(. == x) ] | length;
+    (n("Killed")) as $k | (n("Survived")) as $sv | (n("Timeout")) as $t | (n("NoCoverage")) as $nc
+  | ($k + $t + $sv + $nc) as $valid
+  | select($valid > 0)
+  | "  \($f): killed \($k), survived \($sv), timeout \($t), no coverage \($nc): "
+      + (((($k + $t) * 10000 / $valid | round) / 100 | tostring) + " %")
+' "$report"
 echo "report: $out/reports/mutation-report.html"
