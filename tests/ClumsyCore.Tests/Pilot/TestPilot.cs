@@ -1,4 +1,5 @@
 using ClumsyCore;
+using Microsoft.Extensions.Logging;
 
 namespace ClumsyCore.Tests.Pilot;
 
@@ -9,8 +10,8 @@ internal sealed class TestPilot : PilotBase
     private Pose _pose;
     private ObstacleReading _obstacle;
 
-    public TestPilot(DriveClock clock, int drives = 1, string name = "test-pilot")
-        : base(name, clock)
+    public TestPilot(DriveClock clock, int drives = 1, string name = "test-pilot", ILogger? logger = null)
+        : base(name, clock, logger)
     {
         for (int i = 0; i < drives; i++)
         {
