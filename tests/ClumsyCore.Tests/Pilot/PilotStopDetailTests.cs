@@ -127,4 +127,76 @@ public sealed class PilotStopDetailTests
         Assert.Equal(0, pilot.WatchdogStops);
         pilot.DObject.Set(0, 0);
     }
+
+    [Fact]
+    public void Timeout_IsRefusedOutsideItsRange_AndZeroFollowsTheConfiguration()
+    {
+        using var vt = new VirtualTime();
+        using var pilot = new TestPilot(vt.Clock);
+        Assert.Equal(TimeSpan.FromMilliseconds(ClumsyCore.Configuration.conf.DriveTaskTimeout), pilot.Timeout);
+
+        foreach (TimeSpan bad in new[] { TimeSpan.FromTicks(-1), TimeSpan.FromMilliseconds(-5), TimeSpan.FromSeconds(60) + TimeSpan.FromTicks(1), TimeSpan.FromMinutes(5) })
+        {
+            var ex = Assert.Throws<ArgumentOutOfRangeException>(() => pilot.Timeout = bad);
+            Assert.Equal("value", ex.ParamName);
+            Assert.StartsWith("The watchdog timeout must be between 1 ms and 60 s (or zero for the configuration's).", ex.Message);
+        }
+
+        pilot.Timeout = TimeSpan.FromSeconds(60);
+        Assert.Equal(TimeSpan.FromSeconds(60), pilot.Timeout);
+        pilot.Timeout = TimeSpan.FromMilliseconds(0.2); // rounded up to whole milliseconds
+        Assert.Equal(TimeSpan.FromMilliseconds(1), pilot.Timeout);
+        pilot.Timeout = TimeSpan.Zero;
+        Assert.Equal(TimeSpan.FromMilliseconds(ClumsyCore.Configuration.conf.DriveTaskTimeout), pilot.Timeout);
+    }
+
+    /// <summary>A writer (not a DObject) whose Zero() blocks until the test opens the gate.</summary>
+    private sealed class HangingWriter(DriveClock clock, ManualResetEventSlim gate) : IDriveWriter
+    {
+        private double _value;
+        private long _last;
+
+        public string Name => "hanging-lift";
+
+        public bool IsZero => Volatile.Read(ref _value) == 0;
+
+        public long LastWriteTimestamp => Volatile.Read(ref _last);
+
+        public void Write(double v)
+        {
+            Volatile.Write(ref _value, v);
+            Volatile.Write(ref _last, clock.Timestamp);
+        }
+
+        public void Zero()
+        {
+            gate.Wait();
+            Volatile.Write(ref _value, 0);
+        }
+    }
+
+    [Fact]
+    public void ACustomWriterWhoseZeroHangs_IsZeroedOnItsOwnLane_SoTheStopReturns()
+    {
+        using var gate = new ManualResetEventSlim(false);
+        ClumsyCore.Tests.Reliability.HangGuard.Run(
+            () =>
+            {
+                using var vt = new VirtualTime();
+                using var pilot = new TestPilot(vt.Clock) { Timeout = TimeSpan.FromMilliseconds(100) };
+                var lift = new HangingWriter(vt.Clock, gate);
+                pilot.RegisterWriter(lift); // a custom writer's Zero() is driver code: it gets a lane from the start
+                lift.Write(5);
+                pilot.DObject.Set(300, 0);
+
+                var ex = Assert.Throws<AggregateException>(pilot.DriveStop);
+                var hung = Assert.IsType<TimeoutException>(Assert.Single(ex.InnerExceptions));
+                Assert.Equal("Pilot 'test-pilot': drive 'hanging-lift' did not finish Zero() within 100 ms; every other drive was still zeroed.", hung.Message);
+                Assert.Equal((0.0, 0.0), pilot.DObject.Read());
+                gate.Set();
+            },
+            TimeSpan.FromSeconds(30),
+            () => "hanging custom writer");
+        gate.Set();
+    }
 }
