@@ -107,4 +107,51 @@ public sealed class ZeroingLanesTests
             () => "hung outputs");
         gate.Set();
     }
+
+    private sealed class HangingCommandOutput(ManualResetEventSlim entered, ManualResetEventSlim release) : IDriveOutput
+    {
+        public void Command(double speed, double angle)
+        {
+            if (speed == 111)
+            {
+                entered.Set();
+                release.Wait(); // a dead link: the controller never answers this command
+            }
+        }
+
+        public void Zero()
+        {
+        }
+
+        public void KeepAlive()
+        {
+        }
+    }
+
+    [Fact]
+    public void AWriteBehindAHungOutputCall_GivesUpAfterTheBound_WithoutSendingIt()
+    {
+        using var entered = new ManualResetEventSlim(false);
+        using var release = new ManualResetEventSlim(false);
+        HangGuard.Run(
+            () =>
+            {
+                using var vt = new VirtualTime();
+                using var pilot = new TestPilot(vt.Clock) { Timeout = TimeSpan.FromMilliseconds(100) };
+                pilot.DObject.AttachOutput(new HangingCommandOutput(entered, release));
+                var first = new Thread(() => pilot.DObject.Set(111, 0)) { IsBackground = true };
+                first.Start();
+                Assert.True(entered.Wait(TimeSpan.FromSeconds(20)), "the first command never reached the output");
+
+                var ex = Assert.Throws<TimeoutException>(() => pilot.DObject.Set(222, 0));
+                Assert.Equal(
+                    "Drive 'drive0' of pilot 'test-pilot': its output has been busy for 100 ms (an earlier call to it has not returned); the command was not sent.",
+                    ex.Message);
+                release.Set();
+                Assert.True(first.Join(TimeSpan.FromSeconds(20)));
+            },
+            Limit,
+            () => "hung output command");
+        release.Set();
+    }
 }
