@@ -1,0 +1,164 @@
+using ClumsyCore;
+using ClumsyCore.Tests.Pilot;
+
+namespace ClumsyCore.Tests.Scheduling;
+
+/// <summary>
+/// DoUntil's conditions, in virtual time: how ids are given, more conditions than the poll buffer
+/// starts with, the lowest id winning when several fire at one poll, what a fired or throwing
+/// condition's stop says, and that ended conditions are no longer watched.
+/// </summary>
+public sealed class DriveTaskConditionTests
+{
+    private static IEnumerable<bool> Ticks(int n)
+    {
+        for (int i = 0; i < n; i++)
+        {
+            yield return true;
+        }
+    }
+
+    /// <summary>False for <paramref name="firesAt"/> polls, then true; null: never fires.</summary>
+    private static IEnumerable<bool> FiresAt(int? firesAt)
+    {
+        for (int i = 0; ; i++)
+        {
+            yield return firesAt is int f && i >= f;
+        }
+    }
+
+    private static IEnumerable<bool> EndsAfter(int polls)
+    {
+        for (int i = 0; i < polls; i++)
+        {
+            yield return false;
+        }
+    }
+
+    private static IEnumerable<bool> ThrowsAt(int poll)
+    {
+        for (int i = 0; ; i++)
+        {
+            if (i == poll)
+            {
+                throw new InvalidDataException("the sensor answered garbage");
+            }
+
+            yield return false;
+        }
+    }
+
+    [Fact]
+    public void Ids_CountOn_FromTheLargestGiven()
+    {
+        using var vt = new VirtualTime();
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Ticks(1000), vt.Options(name: "ids"));
+        Assert.Equal(1, task.DoUntil(FiresAt(null)));
+        Assert.Equal(2, task.DoUntil(FiresAt(null)));
+        Assert.Equal(10, task.DoUntil(FiresAt(null), 10));
+        Assert.Equal(11, task.DoUntil(FiresAt(null)));
+        Assert.Equal(5, task.DoUntil(FiresAt(null), 5)); // a smaller id given later does not move the count back
+        Assert.Equal(12, task.DoUntil(FiresAt(null)));
+        var dup = Assert.Throws<ArgumentException>(() => task.DoUntil(FiresAt(null), 11));
+        Assert.Equal("id", dup.ParamName);
+        Assert.StartsWith("DriveTask 'ids' already has a condition with id 11.", dup.Message);
+        task.Stop();
+        Assert.Throws<DriveStoppedException>(() => task.Wait());
+
+        Assert.Equal(13, task.DoUntil(FiresAt(0))); // after the end: the id it would have had
+    }
+
+    [Fact]
+    public void ManyConditions_AllPolled_TheLastAddedCanFire()
+    {
+        using var vt = new VirtualTime();
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Ticks(1000), vt.Options());
+        for (int i = 0; i < 8; i++)
+        {
+            task.DoUntil(FiresAt(null));
+        }
+
+        int last = task.DoUntil(FiresAt(3));
+        Assert.Equal(9, last);
+        Assert.Equal(9, task.Wait());
+        Assert.Equal(StopReason.ConditionFired, task.StopReason);
+        Assert.Equal("condition 9 fired", task.StopDetail);
+    }
+
+    [Fact]
+    public void SeveralFiringAtOnePoll_TheLowestIdWins_WhateverTheOrderAdded()
+    {
+        using var vt = new VirtualTime();
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Ticks(1000), vt.Options());
+        task.DoUntil(FiresAt(2), 7);
+        task.DoUntil(FiresAt(2), 3);
+        task.DoUntil(FiresAt(2), 5);
+        task.DoUntil(FiresAt(null), 1);
+
+        Assert.Equal(3, task.Wait());
+        Assert.Equal("condition 3 fired", task.StopDetail);
+    }
+
+    [Fact]
+    public void AThrowingCondition_FaultsTheTask_NamingIt()
+    {
+        using var vt = new VirtualTime();
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Ticks(1000), vt.Options());
+        task.DoUntil(FiresAt(null));
+        task.DoUntil(ThrowsAt(2));
+
+        var ex = Assert.Throws<InvalidDataException>(() => task.Wait());
+        Assert.Equal("the sensor answered garbage", ex.Message);
+        Assert.Equal(StopReason.Faulted, task.StopReason);
+        Assert.Equal("condition 2 threw", task.StopDetail);
+    }
+
+    [Fact]
+    public void ConditionsThatEnd_StopNothing_AndAreNoLongerWatched()
+    {
+        using var vt = new VirtualTime();
+        using var pilot = new TestPilot(vt.Clock) { Timeout = TimeSpan.FromMilliseconds(100) };
+        IEnumerable<bool> Drive()
+        {
+            for (int i = 0; i < 50; i++) // 1 s, ten watchdog timeouts
+            {
+                pilot.DObject.Set(100, 0);
+                yield return true;
+            }
+
+            pilot.DObject.Set(0, 0);
+        }
+
+        DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(Drive()), vt.Options(20));
+        task.DoUntil(EndsAfter(2));
+        task.DoUntil(EndsAfter(4));
+
+        Assert.Equal(0, task.Wait()); // the movement's own end: neither ending condition stopped it
+        Assert.Equal(StopReason.Completed, task.StopReason);
+        Assert.Equal(0, pilot.WatchdogStops); // conditions no longer polled are not "blocked"
+    }
+
+    [Fact]
+    public void AConditionAddedAfterTheOthersEnded_IsPolledAndWatchedAgain()
+    {
+        using var vt = new VirtualTime();
+        using var pilot = new TestPilot(vt.Clock) { Timeout = TimeSpan.FromMilliseconds(100) };
+        IEnumerable<bool> Drive()
+        {
+            for (int i = 0; i < 100; i++)
+            {
+                pilot.DObject.Set(100, 0);
+                yield return true;
+            }
+        }
+
+        DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(Drive()), vt.Options(20));
+        task.DoUntil(EndsAfter(1));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(200));
+        int id = task.DoUntil(FiresAt(2));
+
+        Assert.Equal(id, task.Wait());
+        Assert.Equal(0, pilot.WatchdogStops);
+        Assert.True(pilot.AllDrivesZero());
+    }
+}
