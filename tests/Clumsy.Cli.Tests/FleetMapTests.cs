@@ -96,7 +96,7 @@ public sealed class FleetMapTests
             {
                 try
                 {
-                    master = await Observer.ConnectAsync(port, "uagv/v2/Clumsy/+/state");
+                    master = await Observer.ConnectAsync(port, "uagv/v2/Clumsy/+/visualization");
                 }
                 catch (Exception) when (i < 100 && !run.IsCompleted)
                 {
@@ -106,10 +106,11 @@ public sealed class FleetMapTests
 
             await using (master)
             {
-                // The serials are the map's; each state puts its vehicle at its start, on map hall1.
+                // The serials are the map's; each visualization (every second: a state may have gone out
+                // before the subscription, and the next is 30 s away) puts its vehicle at its start, on hall1.
                 foreach ((string serial, double x, double y) in new[] { ("north", 2.0, 10.0), ("south", -4.0, -1.0) })
                 {
-                    JsonNode state = JsonNode.Parse((await master.WaitFor(s => s.Topic == $"uagv/v2/Clumsy/{serial}/state", 30)).Payload)!;
+                    JsonNode state = JsonNode.Parse((await master.WaitFor(s => s.Topic == $"uagv/v2/Clumsy/{serial}/visualization", 30)).Payload)!;
                     JsonNode pos = state["agvPosition"]!;
                     Assert.Equal("hall1", (string?)pos["mapId"]);
                     Assert.InRange((double)pos["x"]!, x - 0.02, x + 0.02);
