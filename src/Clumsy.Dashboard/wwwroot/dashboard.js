@@ -59,14 +59,33 @@
       c.push(v.ticks ? v.ticks.windowMaxMs : null);
       if (c.length > 200) c.shift();
       charts.set(v.id, c);
-      updateCard(v);
+    }
+    cardsDue = true;   // the cards follow at the next animation frame, with the latest state only
+    dirty = true;
+  }
+
+  // The cards: only those on screen are written (a fleet of 100 has 100 cards; a few are visible).
+  let cardsDue = false;
+  const onScreen = new IntersectionObserver(entries => {
+    for (const e of entries) {
+      const c = cards.get(e.target.dataset.id);
+      if (c) { c.visible = e.isIntersecting; if (c.visible) cardsDue = true; }
+    }
+  });
+  function updateCards() {
+    if (!cardsDue) return;
+    cardsDue = false;
+    const s = state;
+    for (const v of s.vehicles) {
+      if (v.x === undefined) continue;
+      const c = card(v.id);
+      if (c.visible !== false) updateCard(v);
     }
     for (const id of [...cards.keys()]) {
-      if (!s.vehicles.some(v => v.id === id)) { cards.get(id).root.remove(); cards.delete(id); }
+      if (!s.vehicles.some(v => v.id === id)) { onScreen.unobserve(cards.get(id).root); cards.get(id).root.remove(); cards.delete(id); }
     }
     if (document.getElementById('follow').checked) fit();
     updateTimeline(s.timeline);
-    dirty = true;
   }
 
   // ---- a replay's timeline (only when the server has one) ----
@@ -112,6 +131,7 @@
     }
     document.getElementById('vehicles').appendChild(root);
     cards.set(id, c);
+    onScreen.observe(root);
     return c;
   }
 
@@ -284,6 +304,7 @@
 
   function draw() {
     requestAnimationFrame(draw);
+    updateCards();
     if (!dirty) return;
     dirty = false;
     const dpr = window.devicePixelRatio || 1, w = canvas.clientWidth, h = canvas.clientHeight;
