@@ -1,10 +1,10 @@
 namespace ClumsyCore;
 
-/// <content>DoUntil: stop conditions polled every tick on their own thread.</content>
+/// <content>DoUntil: stop conditions polled on the movement's tick slots, as a <see cref="DriveWork"/> of their own.</content>
 public sealed partial class DriveTask
 {
-    /// <summary>Whether the conditions' work was started on the shared scheduler. Under <see cref="_lock"/>.</summary>
-    private bool _conditionsStarted;
+    /// <summary>The conditions' work, once a condition was added. Written under <see cref="_lock"/>.</summary>
+    private ConditionWork? _conditionWork;
 
     /// <summary>The conditions polled this round (reused; grows only when conditions are added).</summary>
     private ConditionEntry[] _pollBuffer = new ConditionEntry[4];
@@ -51,7 +51,7 @@ public sealed partial class DriveTask
             ?? throw new InvalidOperationException($"DriveTask '{Name}': the condition's GetEnumerator() returned null.");
         Exception? refusal = null;
         bool ended = false;
-        bool startThread = false;
+        ConditionWork? started = null;
         int assigned = 0;
         lock (_lock)
         {
@@ -72,30 +72,18 @@ public sealed partial class DriveTask
                 {
                     Volatile.Write(ref _conditionWatch, _hot.Clock.Timestamp); // watched from now: its first poll must complete within the timeout
                 }
+
                 if (_pollBuffer.Length < _conditions.Count)
                 {
                     Array.Resize(ref _pollBuffer, _conditions.Count * 2);
                 }
 
-                if (_scheduler is not null)
+                if (_conditionWork is null)
                 {
-                    startThread = _conditionsStarted is false;
-                    if (startThread)
-                    {
-                        _pendingWorkers++;
-                        _conditionsStarted = true;
-                    }
-                }
-                else if (_conditionThread is null)
-                {
-                    startThread = true;
+                    // The task cannot end before this work has wound up.
                     _pendingWorkers++;
-                    _conditionParticipant = _hot.Clock.AddParticipant(Name + ".conditions");
-                    _conditionThread = new Thread(ConditionMain, maxStackSize: 1024 * 1024)
-                    {
-                        IsBackground = true,
-                        Name = Name + ".conditions",
-                    };
+                    started = new ConditionWork(this, NewExecutor(Name + ".conditions"));
+                    Volatile.Write(ref _conditionWork, started);
                 }
             }
         }
@@ -111,17 +99,23 @@ public sealed partial class DriveTask
             return NotStarted(id);
         }
 
-        if (_scheduler is not null)
+        if (started is null)
         {
-            WakeSharedConditions(startThread);
+            ConditionWork work = _conditionWork!;
+            work.Host.Wake(work);
+            return assigned;
         }
-        else if (startThread)
+
+        try
         {
-            _conditionThread!.Start();
+            started.Host.Add(started);
         }
-        else
+        catch (Exception ex)
         {
-            _conditionWake.Set();
+            // Its executor could not start (no thread to be had): the task stops, and the conditions
+            // are disposed here, since nothing else will run them.
+            started.Abort(ex);
+            throw;
         }
 
         return assigned;
@@ -138,72 +132,6 @@ public sealed partial class DriveTask
 
         DriveTaskTelemetry.ConditionAfterEnd(_logger, Name, State, StopReason, wouldBe);
         return wouldBe;
-    }
-
-    private void ConditionMain()
-    {
-        _conditionParticipant?.Attach();
-        t_current = this;
-        if (!_hot.Clock.IsVirtual)
-        {
-            ThreadTuning.Apply(_priorityAsked); // conditions keep up with the loop they guard
-        }
-
-        try
-        {
-            PollConditions();
-        }
-        catch (Exception ex)
-        {
-            TryStop(StopReason.Faulted, -1, ex, "the DriveTask engine failed polling conditions");
-        }
-        finally
-        {
-            DisposeConditions();
-            t_current = null;
-            WorkerDone();
-            _conditionParticipant?.Leave();
-        }
-    }
-
-    /// <summary>Polls every live condition once per tick slot until the task stops.</summary>
-    private void PollConditions()
-    {
-        long lastSlot = -1;
-        while (true)
-        {
-            _conditionWake.Reset();
-            int n = SnapshotLiveConditions();
-            if (n < 0)
-            {
-                return;
-            }
-
-            if (n == 0)
-            {
-                _hot.Clock.Wait(_conditionWake);
-                continue;
-            }
-
-            long slot = NextConditionSlot(lastSlot);
-            if (_hot.Clock.WaitUntil(_hot.T0 + (slot * _hot.PeriodNs), _conditionWake))
-            {
-                continue;
-            }
-
-            // A stop decided at this very instant (by the loop, a stopper or DriveStop running before
-            // this thread on the same slot) does not wake the wait through the signal: start no new poll.
-            if (_hot.State != (int)DriveTaskState.Running)
-            {
-                return;
-            }
-
-            lastSlot = slot;
-            if (!PollRound(n))
-            {
-                return;
-            }
-        }
     }
 
     /// <summary>Copies the live conditions into the poll buffer; -1 once the task is stopping.</summary>
@@ -290,7 +218,7 @@ public sealed partial class DriveTask
         return _hot.State == (int)DriveTaskState.Running;
     }
 
-    /// <summary>Disposes every condition exactly once, on the condition thread.</summary>
+    /// <summary>Disposes every condition exactly once, on the conditions' executor's thread.</summary>
     private void DisposeConditions()
     {
         ConditionEntry[] all;
@@ -332,5 +260,79 @@ public sealed partial class DriveTask
 
         /// <summary>Whether it has been disposed.</summary>
         public bool Disposed { get; set; }
+    }
+
+    /// <summary>
+    /// The conditions' polls, on the movement's tick slots (after the movement's tick at equal
+    /// deadlines), on whichever executor the task has: idle while no condition is live.
+    /// </summary>
+    private sealed class ConditionWork(DriveTask task, WorkExecutor host) : TaskWork(task, host, (task.Id * 2) + 1)
+    {
+        /// <summary>The last slot polled.</summary>
+        private long _lastSlot = -1;
+
+        /// <summary>The slot the pending deadline belongs to.</summary>
+        private long _plannedSlot = -1;
+
+        /// <inheritdoc/>
+        protected override string EngineFailure => "the DriveTask engine failed polling conditions";
+
+        /// <inheritdoc/>
+        public override long Run(ref long now)
+        {
+            long result = Poll();
+            now = Task._hot.Clock.Timestamp;
+            return result;
+        }
+
+        /// <inheritdoc/>
+        public override long Replan()
+        {
+            DriveTask t = Task;
+            int n = t.SnapshotLiveConditions();
+            if (n <= 0)
+            {
+                return NothingToPoll(n);
+            }
+
+            _plannedSlot = t.NextConditionSlot(_lastSlot);
+            return t._hot.T0 + (_plannedSlot * t._hot.PeriodNs);
+        }
+
+        /// <summary>Polls the live conditions once; returns the next deadline, or finished/idle.</summary>
+        private long Poll()
+        {
+            DriveTask t = Task;
+            int n = t.SnapshotLiveConditions();
+            if (n <= 0)
+            {
+                return NothingToPoll(n);
+            }
+
+            _lastSlot = _plannedSlot;
+            Host.Running = t;
+            bool goOn;
+            try
+            {
+                goOn = t.PollRound(n);
+            }
+            catch (Exception ex)
+            {
+                t.TryStop(StopReason.Faulted, -1, ex, EngineFailure);
+                goOn = false;
+            }
+            finally
+            {
+                Host.Running = null;
+            }
+
+            return goOn ? Replan() : WindUp();
+        }
+
+        /// <summary>No live condition: finished once the task is stopping (-1), idle otherwise (0).</summary>
+        private long NothingToPoll(int snapshot) => snapshot < 0 ? WindUp() : Idle;
+
+        /// <inheritdoc/>
+        protected override void DisposeIterators() => Task.DisposeConditions();
     }
 }

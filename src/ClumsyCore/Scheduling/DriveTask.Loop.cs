@@ -1,6 +1,6 @@
 namespace ClumsyCore;
 
-/// <content>The loop thread: fixed-rate ticks of the movement on absolute deadlines.</content>
+/// <content>The movement: fixed-rate ticks on absolute deadlines, as a <see cref="DriveWork"/> its executor runs.</content>
 public sealed partial class DriveTask
 {
     /// <summary>What every tick reads and writes (see <see cref="TickState"/>).</summary>
@@ -23,9 +23,6 @@ public sealed partial class DriveTask
         /// <summary>The clock the task runs on.</summary>
         public DriveClock Clock;
 
-        /// <summary>The shared worker this task runs on, or null for dedicated threads.</summary>
-        public DriveTaskScheduler.Worker? Worker;
-
         /// <summary>The tick period in nanoseconds.</summary>
         public long PeriodNs;
 
@@ -35,8 +32,8 @@ public sealed partial class DriveTask
         /// <summary>When the last control cycle (movement <c>MoveNext()</c>) completed; <c>t0</c> before the first.</summary>
         public long LastCycle;
 
-        /// <summary>The next tick index of the movement on a shared worker (worker thread only).</summary>
-        public long SharedTick;
+        /// <summary>The index of the movement's next tick (its executor's thread only).</summary>
+        public long NextTick;
 
         /// <summary>
         /// Ticks after the first whose lateness and MoveNext duration were both 0 (on a virtual clock,
@@ -65,55 +62,6 @@ public sealed partial class DriveTask
 
     /// <summary>At most one overrun log message per this many nanoseconds.</summary>
     private const long OverrunLogIntervalNs = 1_000_000_000;
-
-    private void LoopMain()
-    {
-        _loopParticipant?.Attach();
-        t_current = this;
-        try
-        {
-            GrantedPriority granted = _hot.Clock.IsVirtual ? GrantedPriority.Virtual : ThreadTuning.Apply(_priorityAsked);
-            _hot.Stats.SetPriority(granted);
-            DriveTaskTelemetry.PriorityResult(_logger, Name, _priorityAsked, granted);
-            RunTicks();
-        }
-        catch (Exception ex)
-        {
-            TryStop(StopReason.Faulted, -1, ex, "the DriveTask engine failed");
-        }
-        finally
-        {
-            if (_hot.State == (int)DriveTaskState.Running)
-            {
-                TryStop(StopReason.Faulted, -1, new InvalidOperationException($"DriveTask '{Name}': the loop ended without a stop."), "the loop ended without a stop");
-            }
-
-            DisposeMovement();
-            t_current = null;
-            WorkerDone();
-            _loopParticipant?.Leave();
-        }
-    }
-
-    /// <summary>Ticks until the movement ends, throws, or the task is stopped.</summary>
-    private void RunTicks()
-    {
-        long k = 0;
-        while (true)
-        {
-            long deadline = _hot.T0 + (k * _hot.PeriodNs);
-            if (_hot.Clock.WaitUntilSpinning(deadline, _interrupt, _spinNs) || _hot.State != (int)DriveTaskState.Running)
-            {
-                return;
-            }
-
-            long start = _hot.Clock.Timestamp;
-            if (!TickOnce(ref k, ref start))
-            {
-                return;
-            }
-        }
-    }
 
     /// <summary>
     /// Runs tick <paramref name="k"/>, whose deadline has come: one <c>MoveNext()</c>, statistics,
@@ -239,7 +187,7 @@ public sealed partial class DriveTask
         }
     }
 
-    /// <summary>Disposes the movement's enumerator (runs its finally blocks) exactly once, on the loop thread.</summary>
+    /// <summary>Disposes the movement's enumerator (runs its finally blocks) exactly once, on its executor's thread.</summary>
     private void DisposeMovement()
     {
         try
@@ -250,5 +198,76 @@ public sealed partial class DriveTask
         {
             Escalate(ex, "disposing the movement (its finally block) threw");
         }
+    }
+
+    /// <summary>
+    /// The movement's ticks, one per <see cref="Run"/>, on whichever executor the task has (its own
+    /// thread, or a shared worker): every way a movement ends winds up here, in <see cref="TaskWork.WindUp"/>.
+    /// </summary>
+    private sealed class MovementWork(DriveTask task, WorkExecutor host) : TaskWork(task, host, task.Id * 2)
+    {
+        /// <summary>Whether the executor's priority has been recorded.</summary>
+        private bool _started;
+
+        /// <inheritdoc/>
+        protected override string EngineFailure => "the DriveTask engine failed";
+
+        /// <inheritdoc/>
+        public override long SpinNs => Volatile.Read(ref Task._spinNs);
+
+        /// <inheritdoc/>
+        public override long Run(ref long now)
+        {
+            DriveTask t = Task;
+            Host.Running = t;
+            try
+            {
+                Begin();
+                if (t._hot.State == (int)DriveTaskState.Running && t.TickOnce(ref t._hot.NextTick, ref now) && t._hot.State == (int)DriveTaskState.Running)
+                {
+                    return t._hot.T0 + (t._hot.NextTick * t._hot.PeriodNs);
+                }
+            }
+            catch (Exception ex)
+            {
+                t.TryStop(StopReason.Faulted, -1, ex, EngineFailure);
+            }
+            finally
+            {
+                Host.Running = null;
+            }
+
+            long result = WindUp();
+            now = t._hot.Clock.Timestamp;
+            return result;
+        }
+
+        /// <inheritdoc/>
+        public override long Replan()
+        {
+            Begin();
+            DriveTask t = Task;
+            return t._hot.State == (int)DriveTaskState.Running ? t._hot.T0 + (t._hot.NextTick * t._hot.PeriodNs) : WindUp();
+        }
+
+        /// <summary>Records what priority the executor's thread got, once.</summary>
+        private void Begin()
+        {
+            if (_started)
+            {
+                return;
+            }
+
+            _started = true;
+            DriveTask t = Task;
+            t._hot.Stats.SetPriority(Host.Granted);
+            if (!Host.IsShared)
+            {
+                DriveTaskTelemetry.PriorityResult(t._logger, t.Name, t._priorityAsked, Host.Granted);
+            }
+        }
+
+        /// <inheritdoc/>
+        protected override void DisposeIterators() => Task.DisposeMovement();
     }
 }

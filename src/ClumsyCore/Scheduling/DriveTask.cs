@@ -35,10 +35,6 @@ public sealed partial class DriveTask
     /// <summary>The last task id handed out.</summary>
     private static long s_lastId;
 
-    /// <summary>The DriveTask whose movement or conditions run on this thread.</summary>
-    [ThreadStatic]
-    private static DriveTask? t_current;
-
     /// <summary>Enumerators being run now, to refuse running one enumerator in two tasks at once.</summary>
     private static readonly ConcurrentDictionary<object, DriveTask> s_running = new(ReferenceEqualityComparer.Instance);
 
@@ -65,12 +61,6 @@ public sealed partial class DriveTask
 
     /// <summary>The shared scheduler to run on, or null for dedicated threads.</summary>
     private readonly DriveTaskScheduler? _scheduler;
-
-    /// <summary>Set when the task starts stopping: wakes the loop thread.</summary>
-    private readonly ClockSignal _interrupt;
-
-    /// <summary>Set when a condition is added or the task starts stopping: wakes the condition thread.</summary>
-    private readonly ClockSignal _conditionWake;
 
     /// <summary>Set when the task has ended.</summary>
     private readonly ClockSignal _completed;
@@ -117,17 +107,8 @@ public sealed partial class DriveTask
     /// <summary>Exceptions that came after the one that decided the outcome. Under <see cref="_lock"/>.</summary>
     private readonly List<Exception> _suppressed = [];
 
-    /// <summary>The loop thread.</summary>
-    private Thread? _loopThread;
-
-    /// <summary>The loop thread's clock membership.</summary>
-    private ClockParticipant? _loopParticipant;
-
-    /// <summary>The condition thread, once a condition was added. Under <see cref="_lock"/>.</summary>
-    private Thread? _conditionThread;
-
-    /// <summary>The condition thread's clock membership.</summary>
-    private ClockParticipant? _conditionParticipant;
+    /// <summary>The movement's work, from the start on.</summary>
+    private MovementWork? _movementWork;
 
     /// <summary>Why the task ended. Under <see cref="_lock"/>.</summary>
     private StopReason _reason;
@@ -144,7 +125,7 @@ public sealed partial class DriveTask
     /// <summary>What stopped the task, in words. Under <see cref="_lock"/>.</summary>
     private string _detail = string.Empty;
 
-    /// <summary>Worker threads still running (loop, conditions). Under <see cref="_lock"/>.</summary>
+    /// <summary>Works not wound up yet (movement, conditions), and stoppers still telling the pilot. Under <see cref="_lock"/>.</summary>
     private int _pendingWorkers;
 
     /// <summary>The id the next automatically numbered condition gets. Under <see cref="_lock"/>.</summary>
@@ -208,8 +189,6 @@ public sealed partial class DriveTask
         }
         _logger = options.Logger is null ? s_logger : GuardedLogger.Guard(options.Logger);
         _priorityAsked = options.Priority;
-        _interrupt = _hot.Clock.CreateSignal();
-        _conditionWake = _hot.Clock.CreateSignal();
         _completed = _hot.Clock.CreateSignal();
         _hot.Stats = new TickRecorder(_hot.PeriodNs, preallocate: !_hot.Clock.IsVirtual);
     }
@@ -228,7 +207,7 @@ public sealed partial class DriveTask
     }
 
     /// <summary>The DriveTask whose movement or conditions run on the calling thread, or null.</summary>
-    public static DriveTask? Current => t_current ?? DriveTaskScheduler.Worker.RunningOnThisThread;
+    public static DriveTask? Current => WorkExecutor.RunningOnThisThread;
 
     /// <summary>Told about every DriveTask started on this thread (the queue uses it to stop the running task).</summary>
     [ThreadStatic]
@@ -250,6 +229,9 @@ public sealed partial class DriveTask
 
     /// <summary>The pilot an unbound movement drives (set by the pilot layer's default pilot).</summary>
     internal static IDriveTaskListener? DefaultListener { get; set; }
+
+    /// <summary>The scheduler this task runs on, or null when it has its own threads.</summary>
+    public DriveTaskScheduler? Scheduler => _scheduler;
 
     /// <summary>A number unique in this process.</summary>
     public long Id { get; }
@@ -488,14 +470,8 @@ public sealed partial class DriveTask
         ThrowIfOwnThread(nameof(Wait));
         ThrowIfSharedWorkerThread(nameof(Wait));
         _hot.Clock.Wait(_completed);
-        _loopThread?.Join();
-        Thread? conditionThread;
-        lock (_lock)
-        {
-            conditionThread = _conditionThread;
-        }
-
-        conditionThread?.Join();
+        _movementWork?.Host.Join(); // no thread of the task's is left behind
+        Volatile.Read(ref _conditionWork)?.Host.Join();
         return Outcome();
     }
 
@@ -611,10 +587,11 @@ public sealed partial class DriveTask
         _hot.T0 = _hot.Clock.Timestamp;
         _hot.LastCycle = _hot.T0;
         _pendingWorkers = 1;
-        DriveTaskScheduler.Worker? worker = null;
+        MovementWork work;
         try
         {
-            worker = _scheduler?.Assign();
+            work = new MovementWork(this, NewExecutor(Name));
+            _movementWork = work; // before the pilot knows the task: a stop from then on wakes the work
             _listener?.OnStarting(this);
         }
         catch
@@ -628,27 +605,14 @@ public sealed partial class DriveTask
         DriveTaskTelemetry.TaskStarted(_tags);
         try
         {
-            if (worker is not null)
-            {
-                StartShared(_scheduler!, worker);
-                return;
-            }
-
             TakeDefaultSpin();
-            _loopParticipant = _hot.Clock.AddParticipant(Name);
-            _loopThread = new Thread(LoopMain, maxStackSize: 1024 * 1024)
-            {
-                IsBackground = true,
-                Name = Name,
-            };
-            _loopThread.Start();
+            work.Host.Add(work);
         }
         catch
         {
-            // Nothing ran: give the vehicle back and leave no participant or registration behind.
+            // Nothing ran: give the vehicle back and leave no executor or registration behind.
             ReturnDefaultSpin();
-            _loopParticipant?.Leave();
-            _loopThread = null;
+            work.Host.TaskEnded(this);
             s_running.TryRemove(enumerator, out _);
             _hot.State = (int)DriveTaskState.Ended;
             DriveTaskTelemetry.TaskEnded(StopReason.Faulted, _tags);
@@ -662,6 +626,24 @@ public sealed partial class DriveTask
             }
 
             throw;
+        }
+    }
+
+    /// <summary>
+    /// The executor for one more work of this task — the one place that knows whether the task is
+    /// shared: its scheduler's worker (the same for the movement and the conditions), or a thread of
+    /// its own for each work.
+    /// </summary>
+    private WorkExecutor NewExecutor(string name) =>
+        _scheduler is null ? new DedicatedExecutor(_hot.Clock, name, _priorityAsked) : _movementWork?.Host ?? _scheduler.Assign();
+
+    /// <summary>Throws when waiting would block the shared worker this task needs.</summary>
+    private void ThrowIfSharedWorkerThread(string what)
+    {
+        if (_movementWork?.Host is { IsShared: true } worker && worker.IsCurrentThread)
+        {
+            throw new InvalidOperationException(
+                $"DriveTask '{Name}': {what}() was called on the shared scheduler worker that runs it, which would wait for itself forever.");
         }
     }
 
@@ -719,9 +701,7 @@ public sealed partial class DriveTask
         {
             // Zero first: nothing, not even a log call, stands between a stop and the zeroing.
             NotifyStopping(reason);
-            _interrupt.Set();
-            _conditionWake.Set();
-            WakeSharedForStop();
+            WakeWorks();
             if (error is not null)
             {
                 DriveTaskTelemetry.Failure(_logger, Name, detail, error);
@@ -814,7 +794,21 @@ public sealed partial class DriveTask
         }
     }
 
-    /// <summary>One worker thread has finished; the last one ends the task.</summary>
+    /// <summary>After a stop was decided: have the executors wind the works up now.</summary>
+    private void WakeWorks()
+    {
+        if (_movementWork is { } movement)
+        {
+            movement.Host.Wake(movement);
+        }
+
+        if (Volatile.Read(ref _conditionWork) is { } conditions)
+        {
+            conditions.Host.Wake(conditions);
+        }
+    }
+
+    /// <summary>One work has wound up (or a stopper has told the pilot); the last one ends the task.</summary>
     private void WorkerDone()
     {
         lock (_lock)
@@ -831,7 +825,7 @@ public sealed partial class DriveTask
     private void Finish()
     {
         ReturnDefaultSpin();
-        _hot.Worker?.Forget(this);
+        _movementWork?.Host.TaskEnded(this);
         if (_hot.Movement is not null)
         {
             s_running.TryRemove(_hot.Movement, out _);
@@ -887,6 +881,54 @@ public sealed partial class DriveTask
             {
                 w.CompleteLike(_completion.Task);
             }
+        }
+    }
+
+    /// <summary>
+    /// A work of this task (the movement's or the conditions'): how it winds up — its iterators
+    /// disposed on the executor's thread, the task told — written once for both.
+    /// </summary>
+    private abstract class TaskWork(DriveTask task, WorkExecutor host, long sortKey) : DriveWork(task, host, sortKey)
+    {
+        /// <summary>Whether the work has wound up.</summary>
+        private bool _woundUp;
+
+        /// <summary>What the stop says when the engine fails around this work.</summary>
+        protected abstract string EngineFailure { get; }
+
+        /// <inheritdoc/>
+        public sealed override void Abort(Exception error)
+        {
+            Task.TryStop(StopReason.Faulted, -1, error, EngineFailure);
+            WindUp();
+        }
+
+        /// <summary>Disposes the work's iterators, each exactly once.</summary>
+        protected abstract void DisposeIterators();
+
+        /// <summary>Disposes the iterators and tells the task, once; returns <see cref="DriveWork.Finished"/>.</summary>
+        /// <returns><see cref="DriveWork.Finished"/>.</returns>
+        protected long WindUp()
+        {
+            if (_woundUp)
+            {
+                return Finished;
+            }
+
+            _woundUp = true;
+            DriveTask t = Task;
+            Host.Running = t;
+            try
+            {
+                DisposeIterators();
+            }
+            finally
+            {
+                Host.Running = null;
+                t.WorkerDone();
+            }
+
+            return Finished;
         }
     }
 
