@@ -1,5 +1,3 @@
-using System.Collections;
-
 namespace ClumsyCore;
 
 /// <summary>
@@ -36,8 +34,7 @@ public abstract class MovementDefinition
     protected static IEnumerable<bool> Bind(PilotBase pilot, IEnumerable<bool> sequence)
     {
         ArgumentNullException.ThrowIfNull(pilot);
-        ArgumentNullException.ThrowIfNull(sequence);
-        return new BoundSequence(pilot, sequence);
+        return pilot.Bind(sequence);
     }
 
     /// <summary>Throws when <paramref name="value"/> is NaN or infinite.</summary>
@@ -66,15 +63,5 @@ public abstract class MovementDefinition
         {
             throw new ArgumentOutOfRangeException(name, value, $"{GetType().Name}.{name} must be between {min} and {max} {unit}; it is {value}.");
         }
-    }
-
-    /// <summary>A sequence that carries its pilot.</summary>
-    internal sealed class BoundSequence(PilotBase pilot, IEnumerable<bool> inner) : IEnumerable<bool>, IDriveTaskBinding
-    {
-        public IDriveTaskListener Listener => pilot;
-
-        public IEnumerator<bool> GetEnumerator() => inner.GetEnumerator();
-
-        IEnumerator IEnumerable.GetEnumerator() => GetEnumerator();
     }
 }
