@@ -21,7 +21,7 @@ namespace ClumsyCore;
 /// <para><b>Outputs.</b> A drive with an <see cref="IDriveOutput"/> attached gets every accepted
 /// command and every zeroing pushed to it, and a keep-alive on every control cycle of a running
 /// DriveTask. A DriveTask that does not drive this pilot cannot write its drives.</para>
-/// <para><b>Watchdog.</b> Started with the pilot, it calls <see cref="DriveStop"/> when (a) a DriveTask
+/// <para><b>Watchdog.</b> Started when the pilot first has something to watch (a writer registered, a task starting), it calls <see cref="DriveStop"/> when (a) a DriveTask
 /// runs and its last completed control cycle — or the last completed poll of its stop conditions — is
 /// <see cref="Timeout"/> old, or (b) no DriveTask runs and a writer has held a non-zero command for
 /// <see cref="Timeout"/>. A task is watched with the timeout in force when it started. It runs on its own thread, so
@@ -41,17 +41,14 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>The drives created by <see cref="AddDrive"/>. Under <see cref="GateLock"/>.</summary>
     private readonly List<DObject> _drives = [];
 
-    /// <summary>Wakes the watchdog to re-plan (task started or ended, a write with no task).</summary>
-    private readonly ClockSignal _watchdogWake;
-
-    /// <summary>Set by the watchdog thread as its last act, so Dispose can wait for it on the clock.</summary>
-    private readonly ClockSignal _watchdogExited;
-
-    /// <summary>The watchdog thread.</summary>
-    private readonly Thread _watchdogThread;
+    /// <summary>The watchdog, started when there is first something to watch.</summary>
+    private readonly PilotWatchdog _watchdog;
 
     /// <summary>Where to log.</summary>
     private readonly ILogger _logger;
+
+    /// <summary>Where the pilot and its watchdog log (never throws).</summary>
+    internal ILogger Logger => _logger;
 
     /// <summary>The DriveTask driving this pilot, if any. Under <see cref="GateLock"/>.</summary>
     private DriveTask? _current;
@@ -80,16 +77,13 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     /// <summary>How many times the watchdog stopped the vehicle.</summary>
     private long _watchdogStops;
 
-    /// <summary>When the watchdog last stopped the vehicle; a writer that could not be zeroed is retried one timeout later, not at once.</summary>
-    private long _lastWatchdogStop = long.MinValue;
-
     /// <summary>How many times the drives were zeroed.</summary>
     private long _zeroings;
 
     /// <summary>The timeout override in ms, or 0 for <see cref="Configuration.conf"/>'s.</summary>
     private int _timeoutOverrideMs;
 
-    /// <summary>Creates the pilot and starts its watchdog.</summary>
+    /// <summary>Creates the pilot; its watchdog starts when the first writer is registered or the first task starts.</summary>
     /// <param name="name">A name for logs and errors.</param>
     /// <param name="clock">The clock its DriveTasks and watchdog run on.</param>
     /// <param name="logger">Where to log; null for nowhere.</param>
@@ -103,9 +97,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         Clock = clock;
         _logger = GuardedLogger.Guard(logger);
         _lanes = new ZeroingLanes(name);
-        _watchdogWake = clock.CreateSignal();
-        _watchdogExited = clock.CreateSignal();
-        _watchdogThread = clock.StartThread($"{name}.SecurityCheck", WatchdogMain);
+        _watchdog = new PilotWatchdog(this);
         AppDomain.CurrentDomain.ProcessExit += OnProcessExit;
     }
 
@@ -192,7 +184,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             }
 
             Volatile.Write(ref _timeoutOverrideMs, (int)Math.Ceiling(value.TotalMilliseconds));
-            _watchdogWake.Set();
+            _watchdog.Wake();
         }
     }
 
@@ -273,7 +265,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     public IEnumerable<bool> Bind(IEnumerable<bool> sequence)
     {
         ArgumentNullException.ThrowIfNull(sequence);
-        return new MovementDefinition.BoundSequence(this, sequence);
+        return new BoundSequence(this, sequence);
     }
 
     /// <summary>Adds a steering-wheel drive and registers it as a writer.</summary>
@@ -311,7 +303,8 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
 
         // A plain DObject is memory only until an output is attached: zeroed on the stopping thread.
         _lanes.Add(writer, inline: writer is DObject { Output: null });
-        _watchdogWake.Set();
+        _watchdog.Start(); // from the first writer on there is something to watch
+        _watchdog.Wake();
     }
 
     /// <summary>
@@ -369,7 +362,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         AggregateException? failure = null;
         try
         {
-            if (!DriveStopCore(StopReason.Watchdog, why, onlyIfCurrent: task))
+            if (!DriveStopCore(StopReason.Watchdog, why, checkCurrent: true, expected: task))
             {
                 return false; // the task checked has gone (another one may have started): plan again
             }
@@ -381,7 +374,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
 
         // Counted and logged after the zeroing, never before it.
         Interlocked.Increment(ref _watchdogStops);
-        Volatile.Write(ref _lastWatchdogStop, now);
+        _watchdog.LastStop = now;
         PilotLog.WatchdogFired(_logger, Name, why);
         if (failure is not null)
         {
@@ -430,14 +423,8 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             PilotLog.ZeroFailed(_logger, Name, ex);
         }
 
-        _watchdogWake.Set();
         AppDomain.CurrentDomain.ProcessExit -= OnProcessExit;
-        if (disposing && !ReferenceEquals(Thread.CurrentThread, _watchdogThread))
-        {
-            // Wait on the clock first: on a virtual clock the watchdog needs its turn to see the flag.
-            Clock.Wait(_watchdogExited);
-            _watchdogThread.Join();
-        }
+        _watchdog.Stop(wait: disposing);
 
         if (disposing)
         {
@@ -497,7 +484,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         // With no task the watchdog plans by write times (rule b); a task keeps it planning by cycles.
         if (Volatile.Read(ref _current) is null)
         {
-            _watchdogWake.Set();
+            _watchdog.Wake();
         }
     }
 
@@ -525,7 +512,8 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             _writesBlocked = false;
         }
 
-        _watchdogWake.Set();
+        _watchdog.Start();
+        _watchdog.Wake();
     }
 
     void IDriveTaskListener.OnCycle(DriveTask task)
@@ -576,20 +564,23 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             }
         }
 
-        _watchdogWake.Set();
+        _watchdog.Wake();
     }
 
-    /// <summary>Blocks the running task's writes, zeroes everything, stops the task.</summary>
-    internal void DriveStopCore(StopReason reason, string detail) => DriveStopCore(reason, detail, null, checkCurrent: false);
-
     /// <summary>
-    /// As <see cref="DriveStopCore(StopReason, string)"/>, but only if the task driving the pilot is
-    /// still <paramref name="onlyIfCurrent"/> (null: still none); returns false, doing nothing, otherwise.
+    /// Every stop of the vehicle, in one place: blocks the running task's writes, zeroes every
+    /// writer (side by side, within the timeout), then stops the task with the zeroing's failure.
     /// </summary>
-    private bool DriveStopCore(StopReason reason, string detail, DriveTask? onlyIfCurrent) =>
-        DriveStopCore(reason, detail, onlyIfCurrent, checkCurrent: true);
-
-    private bool DriveStopCore(StopReason reason, string detail, DriveTask? expected, bool checkCurrent)
+    /// <param name="reason">Why.</param>
+    /// <param name="detail">What happened, in words.</param>
+    /// <param name="checkCurrent">
+    /// True to stop only if the task driving the pilot is still <paramref name="expected"/> (null:
+    /// still none), and otherwise return false doing nothing (the watchdog, whose check saw one task).
+    /// </param>
+    /// <param name="expected">The task the caller saw; with <paramref name="checkCurrent"/> only.</param>
+    /// <returns>False if <paramref name="checkCurrent"/> found another task; true once stopped.</returns>
+    /// <exception cref="AggregateException">Writers that failed to zero (every other one was zeroed); the task is stopped all the same.</exception>
+    internal bool DriveStopCore(StopReason reason, string detail, bool checkCurrent = false, DriveTask? expected = null)
     {
         DriveTask? task;
         lock (GateLock)
@@ -638,7 +629,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     }
 
     /// <summary>The task driving the pilot, its writers and the timeout it is watched with, read together.</summary>
-    private (DriveTask? Task, IDriveWriter[] Writers, long TimeoutNs) Observe()
+    internal (DriveTask? Task, IDriveWriter[] Writers, long TimeoutNs) Observe()
     {
         lock (GateLock)
         {
@@ -662,7 +653,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         }
     }
 
-    private static bool SafeIsZero(IDriveWriter w)
+    internal static bool SafeIsZero(IDriveWriter w)
     {
         try
         {
@@ -684,93 +675,5 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
         {
             // Nothing more can be done while the process exits.
         }
-    }
-
-    /// <summary>The watchdog: sleeps until the moment a rule could first hold, then checks.</summary>
-    private void WatchdogMain()
-    {
-        if (!Clock.IsVirtual)
-        {
-            // At least the loop's priority, so a runaway loop cannot starve the thread that stops it.
-            ThreadTuning.Apply(DriveThreadPriority.RealTime);
-        }
-
-        try
-        {
-            WatchdogLoop();
-        }
-        finally
-        {
-            _watchdogExited.Set();
-        }
-    }
-
-    private void WatchdogLoop()
-    {
-        while (!_disposed)
-        {
-            _watchdogWake.Reset();
-            if (_disposed)
-            {
-                break;
-            }
-
-            long deadline = NextCheck();
-            bool woken = deadline == long.MaxValue
-                ? WaitForWake()
-                : Clock.WaitUntil(deadline, _watchdogWake);
-            if (woken || _disposed)
-            {
-                continue;
-            }
-
-            try
-            {
-                SecurityCheck();
-            }
-            catch (Exception ex)
-            {
-                PilotLog.WatchdogFailed(_logger, Name, ex);
-            }
-        }
-    }
-
-    private bool WaitForWake()
-    {
-        Clock.Wait(_watchdogWake);
-        return true;
-    }
-
-    /// <summary>When rule (a) or (b) could first hold, given what is known now.</summary>
-    private long NextCheck()
-    {
-        (DriveTask? task, IDriveWriter[] writers, long timeoutNs) = Observe();
-        if (task is { State: DriveTaskState.Running })
-        {
-            return DriveClock.SaturatingAdd(Math.Min(task.LastCycleTimestamp, task.ConditionWatchTimestamp), timeoutNs);
-        }
-
-        // A writer still non-zero after the watchdog's last stop failed to zero: retry one timeout
-        // after that attempt, not at once (which would spin the watchdog and flood the log).
-        long lastStop = Volatile.Read(ref _lastWatchdogStop);
-        long next = long.MaxValue;
-        bool foreignWriter = false;
-        foreach (IDriveWriter w in writers)
-        {
-            foreignWriter |= w is not DriveWriter;
-            if (!SafeIsZero(w))
-            {
-                next = Math.Min(next, DriveClock.SaturatingAdd(Math.Max(w.LastWriteTimestamp, lastStop), timeoutNs));
-            }
-        }
-
-        // Writers that do not derive from DriveWriter cannot wake the watchdog when they are
-        // written: look at them at least once a timeout.
-        if (foreignWriter)
-        {
-            next = Math.Min(next, DriveClock.SaturatingAdd(Clock.Timestamp, timeoutNs));
-        }
-
-        return next;
     }
 }

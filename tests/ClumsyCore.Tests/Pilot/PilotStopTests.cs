@@ -228,7 +228,8 @@ public sealed class PilotStopTests
         pilot.DObject.vCmd = 100;
         foreach (var t in new[] { pilot })
         {
-            watchdog = typeof(PilotBase).GetField("_watchdogThread", System.Reflection.BindingFlags.NonPublic | System.Reflection.BindingFlags.Instance)!.GetValue(t) as Thread;
+            object dog = typeof(PilotBase).GetField("_watchdog", System.Reflection.BindingFlags.NonPublic | System.Reflection.BindingFlags.Instance)!.GetValue(t)!;
+            watchdog = typeof(PilotWatchdog).GetField("_thread", System.Reflection.BindingFlags.NonPublic | System.Reflection.BindingFlags.Instance)!.GetValue(dog) as Thread;
         }
 
         pilot.Dispose();
