@@ -103,6 +103,7 @@ internal sealed class DedicatedExecutor : WorkExecutor
         }
         finally
         {
+            ThreadTuning.Release(Granted);
             LeaveThread();
             _participant?.Leave();
         }
@@ -125,7 +126,11 @@ internal sealed class DedicatedExecutor : WorkExecutor
             }
             else
             {
-                woken = _clock.WaitUntilSpinning(deadline, _wake, work.SpinNs);
+                woken = _clock.WaitUntilSpinning(deadline, _wake, work.SpinNs, out long overshootNs);
+                if (!woken && overshootNs >= 0)
+                {
+                    work.ObserveWake(overshootNs);
+                }
             }
 
             if (woken)

@@ -99,14 +99,25 @@ public abstract class DriveClock
     /// Waits like <see cref="WaitUntil"/>, finishing the wait with a spin of <paramref name="spinNs"/>
     /// before the deadline where the clock can (the real-time clock); others ignore the spin.
     /// </summary>
-    internal bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs)
+    internal bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs) => WaitUntilSpinning(deadline, signal, spinNs, out _);
+
+    /// <summary>
+    /// As <see cref="WaitUntilSpinning(long, ClockSignal?, long)"/>, and says how late the operating
+    /// system woke the thread from its last timed sleep (the overshoot a spin has to cover), or -1
+    /// when it did not sleep to a time (a virtual clock, a wait already within its spin, a signal).
+    /// </summary>
+    internal bool WaitUntilSpinning(long deadline, ClockSignal? signal, long spinNs, out long overshootNs)
     {
         ThrowIfBadWait(deadline, signal);
-        return WaitUntilSpinningCore(deadline, signal, spinNs);
+        return WaitUntilSpinningCore(deadline, signal, spinNs, out overshootNs);
     }
 
-    /// <summary>The wait of <see cref="WaitUntilSpinning"/>, arguments checked; by default the spin is ignored.</summary>
-    private protected virtual bool WaitUntilSpinningCore(long deadline, ClockSignal? signal, long spinNs) => WaitUntilCore(deadline, signal);
+    /// <summary>The wait of <see cref="WaitUntilSpinning(long, ClockSignal?, long, out long)"/>, arguments checked; by default the spin is ignored and nothing is measured.</summary>
+    private protected virtual bool WaitUntilSpinningCore(long deadline, ClockSignal? signal, long spinNs, out long overshootNs)
+    {
+        overshootNs = -1;
+        return WaitUntilCore(deadline, signal);
+    }
 
     /// <summary>Refuses a signal of another clock, and a wait that could never end.</summary>
     private void ThrowIfBadWait(long deadline, ClockSignal? signal)

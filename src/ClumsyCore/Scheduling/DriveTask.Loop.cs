@@ -216,6 +216,9 @@ public sealed partial class DriveTask
         public override long SpinNs => Volatile.Read(ref Task._spinNs);
 
         /// <inheritdoc/>
+        public override void ObserveWake(long overshootNs) => Task.AdaptSpin(overshootNs);
+
+        /// <inheritdoc/>
         public override long Run(ref long now)
         {
             DriveTask t = Task;

@@ -68,8 +68,14 @@ public sealed partial class DriveTask
     /// <summary>How long before each deadline the dedicated loop spins instead of sleeping, in nanoseconds (set before the loop starts).</summary>
     private long _spinNs;
 
-    /// <summary>The default spin this task asks for (no spin set by its options or clock), granted within <see cref="DefaultSpinBudgetPpm"/>.</summary>
+    /// <summary>The default spin this task starts with (no spin set by its options or clock), granted within <see cref="DefaultSpinBudgetPpm"/>.</summary>
     private readonly long _defaultSpinNs;
+
+    /// <summary>Adapts the default spin to the wake-ups observed (a default spin on a real-time clock only); the loop's thread only.</summary>
+    private readonly SpinAdvisor? _spinAdvisor;
+
+    /// <summary>Whether default spins adapt to the wake-ups observed (off only in the spin budget's own tests).</summary>
+    internal static bool AdaptiveSpin { get; set; } = true;
 
     /// <summary>The share of a core, in millionths, this task's granted default spin holds in <see cref="s_defaultSpinPpm"/>.</summary>
     private long _spinSharePpm;
@@ -186,6 +192,7 @@ public sealed partial class DriveTask
             TimeSpan? chosen = options.Spin ?? (_hot.Clock.Spin > TimeSpan.Zero ? _hot.Clock.Spin : null);
             _spinNs = chosen is { } c ? DriveClock.ToNanoseconds(c) : 0;
             _defaultSpinNs = chosen is null ? DriveClock.ToNanoseconds(DefaultSpin(interval)) : 0;
+            _spinAdvisor = chosen is null ? new SpinAdvisor(0, DriveClock.ToNanoseconds(MaxAdaptiveSpin(interval))) : null;
         }
         _logger = options.Logger is null ? s_logger : GuardedLogger.Guard(options.Logger);
         _priorityAsked = options.Priority;
@@ -558,10 +565,71 @@ public sealed partial class DriveTask
         }
     }
 
+    /// <summary>A wake-up of the loop thread was <paramref name="overshootNs"/> late: adapt the default spin when advice is due.</summary>
+    private void AdaptSpin(long overshootNs)
+    {
+        if (_spinAdvisor is null || !AdaptiveSpin)
+        {
+            return;
+        }
+
+        long advice = _spinAdvisor.Observe(overshootNs);
+        if (advice >= 0)
+        {
+            ApplySpinAdvice(advice);
+        }
+    }
+
+    /// <summary>
+    /// Sets the default spin to <paramref name="spinNs"/>, within the process-wide budget: a smaller
+    /// spin gives share back at once; a larger one takes what the budget has left, and no more.
+    /// The loop's thread only (and the budget's tests, with <see cref="AdaptiveSpin"/> off).
+    /// </summary>
+    /// <param name="spinNs">The advised spin, ns.</param>
+    internal void ApplySpinAdvice(long spinNs)
+    {
+        long wanted = Math.Max(1, spinNs * 1_000_000 / _hot.PeriodNs);
+        long held = Volatile.Read(ref _spinSharePpm);
+        if (wanted <= held)
+        {
+            Interlocked.Add(ref s_defaultSpinPpm, wanted - held);
+            Volatile.Write(ref _spinSharePpm, wanted);
+            Volatile.Write(ref _spinNs, spinNs);
+            return;
+        }
+
+        long current = Volatile.Read(ref s_defaultSpinPpm);
+        while (true)
+        {
+            long grant = Math.Min(wanted - held, DefaultSpinBudgetPpm - current);
+            if (grant <= 0)
+            {
+                return; // the budget is used up: keep the spin held
+            }
+
+            long seen = Interlocked.CompareExchange(ref s_defaultSpinPpm, current + grant, current);
+            if (seen == current)
+            {
+                Volatile.Write(ref _spinSharePpm, held + grant);
+                Volatile.Write(ref _spinNs, grant == wanted - held ? spinNs : (held + grant) * _hot.PeriodNs / 1_000_000);
+                return;
+            }
+
+            current = seen;
+        }
+    }
+
+    /// <summary>The most an adaptive spin may be: 2.5 % of the interval, at most 2 ms.</summary>
+    private static TimeSpan MaxAdaptiveSpin(TimeSpan interval)
+    {
+        TimeSpan share = interval / 40;
+        return share < TimeSpan.FromMilliseconds(2) ? share : TimeSpan.FromMilliseconds(2);
+    }
+
     /// <summary>The share of a core the default spins of the running tasks cost now, in millionths (for tests).</summary>
     internal static long DefaultSpinInUsePpm => Volatile.Read(ref s_defaultSpinPpm);
 
-    /// <summary>The spin a task uses when its options and its clock set none: 1 % of the interval, at most 200 µs.</summary>
+    /// <summary>The spin a task starts with when its options and its clock set none: 1 % of the interval, at most 200 µs (then adapted).</summary>
     private static TimeSpan DefaultSpin(TimeSpan interval)
     {
         TimeSpan onePercent = interval / 100;

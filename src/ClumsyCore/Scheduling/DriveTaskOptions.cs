@@ -24,15 +24,23 @@ public sealed class DriveTaskOptions
     /// <summary>Where to log overruns, stops and likely mistakes. Default: <see cref="DriveTask.LoggerFactory"/>.</summary>
     public ILogger? Logger { get; init; }
 
-    /// <summary>The priority the loop thread asks the operating system for. Default: <see cref="DriveThreadPriority.Raised"/>.</summary>
-    public DriveThreadPriority Priority { get; init; } = DriveThreadPriority.Raised;
+    /// <summary>
+    /// The priority the loop threads (the movement's and the conditions') ask the operating system for.
+    /// Default: <see cref="DriveThreadPriority.RealTime"/> — <c>SCHED_FIFO</c> where the process may
+    /// have it and while fewer than 32 loops of the process hold it, else a nice value of −10, else
+    /// nothing; <see cref="DriveTaskStatistics.Priority"/> says which. Ignored on a shared scheduler
+    /// (its workers have their own) and on a virtual clock.
+    /// </summary>
+    public DriveThreadPriority Priority { get; init; } = DriveThreadPriority.RealTime;
 
     /// <summary>
     /// How long before each deadline the loop stops sleeping and spins, on a real-time clock, so that
     /// a late wake-up from the operating system does not make the tick late. Default (null): the
-    /// clock's own <see cref="DriveClock.Spin"/> if it has one, else 1 % of the interval, at most
-    /// 200 µs — at most 1 % of a core per task, for ticks that start within a few microseconds
-    /// of their deadline unless the wake-up is later than that. The default spins of all running
+    /// clock's own <see cref="DriveClock.Spin"/> if it has one, else an adaptive spin: it starts at
+    /// 1 % of the interval (at most 200 µs) and then follows the wake-up lateness this host actually
+    /// shows the loop (the 99.5th percentile of its recent wake-ups plus 10 µs, re-estimated every 256
+    /// ticks, at most 2.5 % of the interval and 2 ms), so that ticks start within a few microseconds
+    /// of their deadline on a quiet host and a noisy one alike. The default spins of all running
     /// tasks together may cost at most 10 % of one core: a task started when that budget is used up
     /// does not spin (<see cref="DriveTask.Spin"/> tells what a task got). <see cref="TimeSpan.Zero"/> never
     /// spins (the lowest CPU; ticks then start as late as the operating system wakes the thread,

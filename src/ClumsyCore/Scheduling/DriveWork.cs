@@ -57,6 +57,12 @@ internal abstract class DriveWork
     /// <summary>How long before each deadline a dedicated executor spins instead of sleeping, in nanoseconds.</summary>
     public virtual long SpinNs => 0;
 
+    /// <summary>Told, by a dedicated executor on a real-time clock, how late the thread woke from its timed sleep before a deadline.</summary>
+    /// <param name="overshootNs">The wake-up's overshoot, ns (0 or more).</param>
+    public virtual void ObserveWake(long overshootNs)
+    {
+    }
+
     /// <summary>Runs at or after its deadline; returns the next deadline, <see cref="Finished"/> or <see cref="Idle"/>.</summary>
     /// <param name="now">The clock, read just before; set to a reading taken after the work ran.</param>
     /// <returns>The next deadline, <see cref="Finished"/> or <see cref="Idle"/>.</returns>

@@ -53,15 +53,21 @@ internal sealed unsafe class RealTimeClock : DriveClock
     internal override ClockParticipant? AddParticipant(string name) => null;
 
     /// <inheritdoc/>
-    private protected override bool WaitUntilCore(long deadline, ClockSignal? signal) => WaitSpinning(deadline, signal, _spinNs);
+    private protected override bool WaitUntilCore(long deadline, ClockSignal? signal) => WaitSpinning(deadline, signal, _spinNs, out _);
 
     /// <inheritdoc/>
-    private protected override bool WaitUntilSpinningCore(long deadline, ClockSignal? signal, long spinNs) => WaitSpinning(deadline, signal, spinNs);
+    private protected override bool WaitUntilSpinningCore(long deadline, ClockSignal? signal, long spinNs, out long overshootNs) =>
+        WaitSpinning(deadline, signal, spinNs, out overshootNs);
 
-    /// <summary>Sleeps until <paramref name="spinNs"/> before the deadline, then spins; the signal ends it early.</summary>
-    private bool WaitSpinning(long deadline, ClockSignal? signal, long spinNs)
+    /// <summary>
+    /// Sleeps until <paramref name="spinNs"/> before the deadline, then spins; the signal ends it
+    /// early. <paramref name="overshootNs"/>: how late the last timed sleep woke (-1 without one).
+    /// </summary>
+    private bool WaitSpinning(long deadline, ClockSignal? signal, long spinNs, out long overshootNs)
     {
         var s = (RealTimeSignal?)signal;
+        overshootNs = -1;
+        long sleptUntil = long.MinValue;
         while (true)
         {
             if (s is not null && s.IsSet)
@@ -70,6 +76,11 @@ internal sealed unsafe class RealTimeClock : DriveClock
             }
 
             long now = Timestamp;
+            if (sleptUntil != long.MinValue && now >= sleptUntil)
+            {
+                overshootNs = now - sleptUntil; // woke at or after the time it slept to (an early return sleeps again)
+            }
+
             if (now >= deadline)
             {
                 return false;
@@ -79,6 +90,7 @@ internal sealed unsafe class RealTimeClock : DriveClock
             if (now < sleepUntil)
             {
                 SleepUntil(sleepUntil, s);
+                sleptUntil = sleepUntil;
                 continue;
             }
 

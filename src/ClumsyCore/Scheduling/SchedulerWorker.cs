@@ -191,6 +191,7 @@ internal sealed class SchedulerWorker : WorkExecutor
         }
         finally
         {
+            ThreadTuning.Release(Granted);
             LeaveThread();
             _exited.Set();
         }

@@ -47,6 +47,7 @@ public sealed class DefaultSpinTests
 
         var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) };
         var tasks = new List<DriveTask>();
+        DriveTask.AdaptiveSpin = false; // the spins stay as granted at the start, however slowly this test runs
         try
         {
             for (int i = 0; i < 11; i++)
@@ -75,8 +76,109 @@ public sealed class DefaultSpinTests
             {
                 Assert.Throws<DriveStoppedException>(() => t.Wait());
             }
+
+            DriveTask.AdaptiveSpin = true;
         }
 
         Assert.Equal(0, DriveTask.DefaultSpinInUsePpm);
+    }
+
+    [Fact]
+    public void An_adapted_spin_gives_share_back_at_once_and_takes_no_more_than_the_budget_has_left()
+    {
+        Assert.Equal(0, DriveTask.DefaultSpinInUsePpm);
+        var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) };
+        var tasks = new List<DriveTask>();
+        DriveTask.AdaptiveSpin = false; // only this test applies advice
+        try
+        {
+            for (int i = 0; i < 10; i++)
+            {
+                tasks.Add(DriveTask.WaitDriveTaskBegin(Forever(), options)); // 200 µs of 20 ms = 1 % each: the budget is full
+            }
+
+            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+
+            tasks[0].ApplySpinAdvice(50_000); // a quiet host: 50 µs
+            Assert.Equal(TimeSpan.FromMicroseconds(50), tasks[0].Spin);
+            Assert.Equal(DriveTask.DefaultSpinBudgetPpm - 7_500, DriveTask.DefaultSpinInUsePpm);
+
+            tasks[1].ApplySpinAdvice(400_000); // wants 2 %: 1 % held + 0.375 % left in the budget
+            Assert.Equal(TimeSpan.FromMicroseconds(350), tasks[1].Spin);
+            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+
+            tasks[2].ApplySpinAdvice(300_000); // nothing left: keeps what it holds
+            Assert.Equal(TimeSpan.FromMicroseconds(200), tasks[2].Spin);
+            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+        }
+        finally
+        {
+            foreach (DriveTask t in tasks)
+            {
+                t.Stop();
+            }
+
+            foreach (DriveTask t in tasks)
+            {
+                Assert.Throws<DriveStoppedException>(() => t.Wait());
+            }
+
+            DriveTask.AdaptiveSpin = true;
+        }
+
+        Assert.Equal(0, DriveTask.DefaultSpinInUsePpm); // every adapted share came back
+    }
+
+    [Fact]
+    public void Dedicated_loops_ask_for_SCHED_FIFO_by_default_and_at_most_32_of_them_hold_it_at_once()
+    {
+        Assert.Equal(DriveThreadPriority.RealTime, new DriveTaskOptions().Priority);
+        int before = ThreadTuning.FifoLoops; // a thread another test left blocked (on purpose) may hold a place
+        var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20), Spin = TimeSpan.Zero };
+        var tasks = new List<DriveTask>();
+        try
+        {
+            for (int i = 0; i < ThreadTuning.MaxFifoLoops + 4; i++)
+            {
+                tasks.Add(DriveTask.WaitDriveTaskBegin(Forever(), options));
+            }
+
+            Assert.All(tasks, t => Assert.True(SpinWait.SpinUntil(() => t.Statistics.Ticks > 0, TimeSpan.FromSeconds(30)), $"{t.Name} never ticked"));
+            GrantedPriority[] granted = [.. tasks.Select(t => t.Statistics.Priority)];
+            int fifo = granted.Count(g => g == GrantedPriority.RealTime);
+            Assert.Equal(before + fifo, ThreadTuning.FifoLoops);
+            if (fifo > 0)
+            {
+                // The process may have SCHED_FIFO: the first ones got it up to 32 in all, the rest fell back to a nice value, and say so.
+                Assert.Equal(ThreadTuning.MaxFifoLoops, before + fifo);
+                Assert.All(granted, g => Assert.True(g is GrantedPriority.RealTime or GrantedPriority.Raised, g.ToString()));
+            }
+            else
+            {
+                Assert.All(granted, g => Assert.True(g is GrantedPriority.Raised or GrantedPriority.Refused, g.ToString()));
+            }
+        }
+        finally
+        {
+            foreach (DriveTask t in tasks)
+            {
+                t.Stop();
+            }
+
+            foreach (DriveTask t in tasks)
+            {
+                Assert.Throws<DriveStoppedException>(() => t.Wait());
+            }
+        }
+
+        Assert.Equal(before, ThreadTuning.FifoLoops); // every place came back when its thread ended
+    }
+
+    private static IEnumerable<bool> Forever()
+    {
+        while (true)
+        {
+            yield return true;
+        }
     }
 }
