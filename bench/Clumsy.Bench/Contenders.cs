@@ -46,8 +46,9 @@ internal abstract class Contender
         new SeedLoop(),
         new PeriodicTimerLoop(),
         new ThreadingTimerLoop(),
-        new DriveTaskContender(precision: false),
-        new DriveTaskContender(precision: true),
+        new DriveTaskContender(DriveTaskMode.OldDefault),
+        new DriveTaskContender(DriveTaskMode.Default),
+        new DriveTaskContender(DriveTaskMode.Precision),
     ];
 
     /// <summary>Runs <paramref name="movement"/> to its end at <paramref name="period"/>, or until <paramref name="guard"/> fires.</summary>
@@ -225,8 +226,21 @@ internal abstract class Contender
         }
     }
 
-    /// <summary>The engine: default settings (which spin 1 % of P, at most 200 µs), or its precision option (a longer spin + SCHED_FIFO).</summary>
-    private sealed class DriveTaskContender(bool precision) : Contender
+    /// <summary>Which settings a DriveTask contender runs with.</summary>
+    internal enum DriveTaskMode
+    {
+        /// <summary>The defaults before issue 15, set explicitly: nice −10 and a fixed spin of 1 % of P, at most 200 µs.</summary>
+        OldDefault,
+
+        /// <summary>Today's default options: SCHED_FIFO where the process may have it, and the adaptive spin.</summary>
+        Default,
+
+        /// <summary>The precision recipe: a long fixed spin and SCHED_FIFO.</summary>
+        Precision,
+    }
+
+    /// <summary>The engine: the defaults before and after issue 15, or its precision option (a longer spin + SCHED_FIFO).</summary>
+    private sealed class DriveTaskContender(DriveTaskMode mode) : Contender
     {
         /// <summary>
         /// The precision option's spin: the last <c>min(P / 2, 1 ms)</c> before each deadline. On this host a SCHED_FIFO
@@ -235,21 +249,40 @@ internal abstract class Contender
         /// </summary>
         public static TimeSpan PrecisionSpin(TimeSpan period) => TimeSpan.FromTicks(Math.Min(period.Ticks / 2, TimeSpan.TicksPerMillisecond));
 
-        public override string Id => precision ? "drivetask-precision" : "drivetask-default";
+        /// <summary>The spin the defaults had before issue 15: 1 % of P, at most 200 µs.</summary>
+        public static TimeSpan OldDefaultSpin(TimeSpan period) => TimeSpan.FromTicks(Math.Min(period.Ticks / 100, TimeSpan.FromMicroseconds(200).Ticks));
 
-        public override string Title => precision ? "DriveTask precision" : "DriveTask default";
+        public override string Id => mode switch
+        {
+            DriveTaskMode.OldDefault => "drivetask-old-default",
+            DriveTaskMode.Default => "drivetask-default",
+            _ => "drivetask-precision",
+        };
 
-        public override string Description => precision
-            ? "`DriveClock.RealTime` + `DriveTaskOptions.Spin = min(P/2, 1 ms)` (sleep to 1 ms before each 20 ms deadline, 500 µs at 1 ms, then spin) + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)"
-            : "`DriveClock.RealTime`, default options: absolute futex deadline, waking 1 % of P (at most 200 µs) early and spinning the rest (`DriveTaskOptions.Spin` default); default priority (`Raised`: nice −10)";
+        public override string Title => mode switch
+        {
+            DriveTaskMode.OldDefault => "DriveTask defaults before",
+            DriveTaskMode.Default => "DriveTask default",
+            _ => "DriveTask precision",
+        };
+
+        public override string Description => mode switch
+        {
+            DriveTaskMode.OldDefault => "the defaults before issue 15, set explicitly: `DriveTaskOptions.Spin` = 1 % of P (at most 200 µs), `DriveThreadPriority.Raised` (nice −10)",
+            DriveTaskMode.Default => "`DriveClock.RealTime`, default options: absolute futex deadline; `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10); the adaptive spin (starts at 1 % of P, then the 99.5th percentile of the observed wake-up overshoot + 10 µs, at most 2.5 % of P)",
+            _ => "`DriveClock.RealTime` + `DriveTaskOptions.Spin = min(P/2, 1 ms)` (sleep to 1 ms before each 20 ms deadline, 500 µs at 1 ms, then spin) + `DriveThreadPriority.RealTime` (SCHED_FIFO 20, else nice −10)",
+        };
 
         public override bool IsDriveTask => true;
 
         public override ChunkOutcome Run(IEnumerable<bool> movement, TimeSpan period, CancellationToken guard)
         {
-            var options = precision
-                ? new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime, Spin = PrecisionSpin(period) }
-                : new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-default" };
+            var options = mode switch
+            {
+                DriveTaskMode.OldDefault => new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-old-default", Priority = DriveThreadPriority.Raised, Spin = OldDefaultSpin(period) },
+                DriveTaskMode.Default => new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-default" },
+                _ => new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = period, Name = "bench-precision", Priority = DriveThreadPriority.RealTime, Spin = PrecisionSpin(period) },
+            };
             DriveTask task = DriveTask.WaitDriveTaskBegin(movement, options);
             bool timedOut = false;
             using (CancellationTokenRegistration reg = guard.Register(() => task.Stop()))

@@ -130,22 +130,33 @@ internal static class Report
             return $"skip-aware {Fmt.Us(c.DistSkipAware!.Percentile(0.99))} µs, {Fmt.N(c.MissedSlots)} missed slots, {Fmt.N(c.Dist!.Count)} ticks";
         }
 
+        LatencyScenarioResult? loaded20 = Sc("20ms-loaded");
         if (idle20 is not null)
         {
             long def = P99(idle20, "drivetask-default");
+            long old = P99(idle20, "drivetask-old-default");
             long pre = P99(idle20, "drivetask-precision");
             long per = P99(idle20, "periodic-timer");
             long seed = P99(idle20, "seed-loop");
-            L($"| 20 ms idle: DriveTask default p99 ≤ 250 µs | {Fmt.Us(def)} µs ({Alt(idle20, "drivetask-default")}) | {Verdict(def <= 250_000)} |");
-            L($"| 20 ms idle: precision p99 ≤ 50 µs | {Fmt.Us(pre)} µs ({Alt(idle20, "drivetask-precision")}; CPU {Fmt.F(idle20.Get("drivetask-precision").Resources.CpuPercentOfOneCore, 2)} % of a core) | {Verdict(pre <= 50_000)} |");
+            double cpu = idle20.Get("drivetask-default").Resources.CpuPercentOfOneCore;
+            L($"| 20 ms idle: DriveTask default p99 ≤ 50 µs | {Fmt.Us(def)} µs ({Alt(idle20, "drivetask-default")}) | {Verdict(def <= 50_000)} |");
+            L($"| 20 ms idle: the defaults before and after, side by side | before {Fmt.Us(old)} µs → after {Fmt.Us(def)} µs ({Fmt.Ratio((double)old / Math.Max(1, def))} lower) | – |");
             double rPer = (double)per / Math.Max(1, def);
             double rSeed = (double)seed / Math.Max(1, def);
-            L($"| 20 ms idle: DriveTask default p99 ≥ 10× lower than PeriodicTimer (same run) | PeriodicTimer {Fmt.Us(per)} µs / DriveTask {Fmt.Us(def)} µs = {Fmt.Ratio(rPer)} (precision: {Fmt.Ratio((double)per / Math.Max(1, pre))}) | {Verdict(rPer >= 10)} |");
+            L($"| 20 ms idle: DriveTask default p99 ≥ 50× lower than PeriodicTimer (same run) | PeriodicTimer {Fmt.Us(per)} µs / DriveTask {Fmt.Us(def)} µs = {Fmt.Ratio(rPer)} (defaults before: {Fmt.Ratio((double)per / Math.Max(1, old))}; precision: {Fmt.Ratio((double)per / Math.Max(1, pre))}) | {Verdict(rPer >= 50)} |");
+            L($"| 20 ms idle: DriveTask default ≤ 3 % of a core | {Fmt.F(cpu, 2)} % (defaults before: {Fmt.F(idle20.Get("drivetask-old-default").Resources.CpuPercentOfOneCore, 2)} %) | {Verdict(cpu <= 3)} |");
+            L($"| 20 ms idle: precision p99 ≤ 50 µs | {Fmt.Us(pre)} µs ({Alt(idle20, "drivetask-precision")}; CPU {Fmt.F(idle20.Get("drivetask-precision").Resources.CpuPercentOfOneCore, 2)} % of a core) | {Verdict(pre <= 50_000)} |");
             L($"| 20 ms idle: DriveTask default p99 ≥ 3× lower than the seed loop (same run) | seed {Fmt.Us(seed)} µs / DriveTask {Fmt.Us(def)} µs = {Fmt.Ratio(rSeed)} (precision: {Fmt.Ratio((double)seed / Math.Max(1, pre))}) | {Verdict(rSeed >= 3)} |");
         }
         else
         {
-            L("| 20 ms idle: DriveTask default p99 ≤ 250 µs; precision p99 ≤ 50 µs; ≥ 10× vs PeriodicTimer; ≥ 3× vs seed loop | scenario 20ms-idle not run | not measured |");
+            L("| 20 ms idle: DriveTask default p99 ≤ 50 µs; ≥ 50× vs PeriodicTimer; ≤ 3 % of a core; precision p99 ≤ 50 µs; ≥ 3× vs seed loop | scenario 20ms-idle not run | not measured |");
+        }
+
+        if (loaded20 is not null)
+        {
+            long def = P99(loaded20, "drivetask-default");
+            L($"| 20 ms, both cores loaded: DriveTask default p99 ≤ 100 µs | {Fmt.Us(def)} µs ({Alt(loaded20, "drivetask-default")}; defaults before: {Fmt.Us(P99(loaded20, "drivetask-old-default"))} µs) | {Verdict(def <= 100_000)} |");
         }
 
         if (r.Latency is { Count: > 0 } lat)
@@ -365,12 +376,13 @@ internal static class Report
             ContenderResult def = s.Get("drivetask-default"), pre = s.Get("drivetask-precision");
             L("p99 ratios in this scenario (other contender's p99 / DriveTask's p99; higher is better for DriveTask):");
             L();
-            L("| vs | DriveTask default | DriveTask precision |");
-            L("|---|---:|---:|");
+            ContenderResult before = s.Get("drivetask-old-default");
+            L("| vs | DriveTask defaults before | DriveTask default | DriveTask precision |");
+            L("|---|---:|---:|---:|");
             foreach (ContenderResult c in s.Contenders.Where(c => !c.Contender.IsDriveTask))
             {
                 double p = c.Dist!.Percentile(0.99);
-                L($"| {c.Contender.Title} | {Fmt.Ratio(p / Math.Max(1, def.Dist!.Percentile(0.99)))} | {Fmt.Ratio(p / Math.Max(1, pre.Dist!.Percentile(0.99)))} |");
+                L($"| {c.Contender.Title} | {Fmt.Ratio(p / Math.Max(1, before.Dist!.Percentile(0.99)))} | {Fmt.Ratio(p / Math.Max(1, def.Dist!.Percentile(0.99)))} | {Fmt.Ratio(p / Math.Max(1, pre.Dist!.Percentile(0.99)))} |");
             }
 
             L();
