@@ -77,6 +77,20 @@ public sealed partial class DriveTask
     /// <summary>Whether default spins adapt to the wake-ups observed (off only in the spin budget's own tests).</summary>
     internal static bool AdaptiveSpin { get; set; } = true;
 
+    /// <summary>
+    /// The last spin advised to any task of the process, ns (0 before the first): a new task starts
+    /// with it, since the host's wake-ups do not depend on which task sleeps — a movement of a few
+    /// seconds would otherwise spend its first 64 ticks on the fixed start value.
+    /// </summary>
+    internal static long LastSpinAdviceNs
+    {
+        get => Volatile.Read(ref s_lastSpinAdviceNs);
+        set => Volatile.Write(ref s_lastSpinAdviceNs, value);
+    }
+
+    /// <summary>See <see cref="LastSpinAdviceNs"/>.</summary>
+    private static long s_lastSpinAdviceNs;
+
     /// <summary>The share of a core, in millionths, this task's granted default spin holds in <see cref="s_defaultSpinPpm"/>.</summary>
     private long _spinSharePpm;
 
@@ -191,7 +205,7 @@ public sealed partial class DriveTask
         {
             TimeSpan? chosen = options.Spin ?? (_hot.Clock.Spin > TimeSpan.Zero ? _hot.Clock.Spin : null);
             _spinNs = chosen is { } c ? DriveClock.ToNanoseconds(c) : 0;
-            _defaultSpinNs = chosen is null ? DriveClock.ToNanoseconds(DefaultSpin(interval)) : 0;
+            _defaultSpinNs = chosen is null ? InitialSpinNs(interval) : 0;
             _spinAdvisor = chosen is null ? new SpinAdvisor(0, DriveClock.ToNanoseconds(MaxAdaptiveSpin(interval))) : null;
         }
         _logger = options.Logger is null ? s_logger : GuardedLogger.Guard(options.Logger);
@@ -576,6 +590,7 @@ public sealed partial class DriveTask
         long advice = _spinAdvisor.Observe(overshootNs);
         if (advice >= 0)
         {
+            LastSpinAdviceNs = advice;
             ApplySpinAdvice(advice);
         }
     }
@@ -617,6 +632,15 @@ public sealed partial class DriveTask
 
             current = seen;
         }
+    }
+
+    /// <summary>The spin a default-spin task starts with: the process's last advice, within this interval's bound, else <see cref="DefaultSpin"/>.</summary>
+    private static long InitialSpinNs(TimeSpan interval)
+    {
+        long remembered = AdaptiveSpin ? LastSpinAdviceNs : 0;
+        return remembered > 0
+            ? Math.Min(remembered, DriveClock.ToNanoseconds(MaxAdaptiveSpin(interval)))
+            : DriveClock.ToNanoseconds(DefaultSpin(interval));
     }
 
     /// <summary>The most an adaptive spin may be: 2.5 % of the interval, at most 2 ms.</summary>

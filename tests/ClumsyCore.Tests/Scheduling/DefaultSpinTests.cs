@@ -27,10 +27,39 @@ public sealed class DefaultSpinTests
             Spin = spinUs is double us ? TimeSpan.FromMicroseconds(us) : null,
         };
 
-        var task = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), options);
-        Assert.Equal(0, task.Wait());
+        DriveTask.AdaptiveSpin = false; // the start value, not what earlier tasks of this process were advised
+        try
+        {
+            var task = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), options);
+            Assert.Equal(0, task.Wait());
 
-        Assert.Equal(TimeSpan.FromMicroseconds(expectedUs), task.Spin);
+            Assert.Equal(TimeSpan.FromMicroseconds(expectedUs), task.Spin);
+        }
+        finally
+        {
+            DriveTask.AdaptiveSpin = true;
+        }
+    }
+
+    [Fact]
+    public void A_new_task_starts_with_the_spin_last_advised_in_the_process_within_its_own_bound()
+    {
+        long saved = DriveTask.LastSpinAdviceNs;
+        DriveTask.LastSpinAdviceNs = 80_000;
+        try
+        {
+            DriveTask at20 = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) });
+            Assert.Equal(0, at20.Wait());
+            Assert.Equal(TimeSpan.FromMicroseconds(80), at20.Spin);
+
+            DriveTask at2 = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(2) });
+            Assert.Equal(0, at2.Wait());
+            Assert.Equal(TimeSpan.FromMicroseconds(50), at2.Spin); // 2.5 % of 2 ms
+        }
+        finally
+        {
+            DriveTask.LastSpinAdviceNs = saved;
+        }
     }
 
     [Fact]
