@@ -221,25 +221,3 @@ public abstract class DriveClock
         return ((a ^ r) & (b ^ r)) < 0 ? (b > 0 ? long.MaxValue : long.MinValue) : r;
     }
 }
-
-/// <summary>A thread's membership of a clock, registered before the thread starts.</summary>
-internal abstract class ClockParticipant
-{
-    /// <summary>Called first on the participating thread; returns when the thread may run.</summary>
-    public abstract void Attach();
-
-    /// <summary>Called last on the participating thread (or by the creator if the thread never started).</summary>
-    public abstract void Leave();
-}
-
-/// <summary>A participation that does nothing.</summary>
-internal sealed class NoParticipation : IDisposable
-{
-    /// <summary>The single instance.</summary>
-    public static readonly NoParticipation Instance = new();
-
-    /// <inheritdoc/>
-    public void Dispose()
-    {
-    }
-}

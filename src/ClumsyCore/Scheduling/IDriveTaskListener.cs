@@ -34,10 +34,3 @@ internal interface IDriveTaskListener
     /// <summary>The task has ended: every iterator is disposed. Called before <c>Wait()</c> returns.</summary>
     void OnEnded(DriveTask task);
 }
-
-/// <summary>A movement or condition sequence that carries the vehicle it belongs to.</summary>
-internal interface IDriveTaskBinding
-{
-    /// <summary>The listener (pilot) the sequence drives, or null.</summary>
-    IDriveTaskListener? Listener { get; }
-}
