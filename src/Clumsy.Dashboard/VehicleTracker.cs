@@ -365,33 +365,3 @@ internal sealed class VehicleTracker
         public IReadOnlyList<(long LowerNs, long UpperNs, int Count)> Buckets { get; set; } = [];
     }
 }
-
-/// <summary>A point of a trail.</summary>
-/// <param name="Time">Seconds since the run's start.</param>
-/// <param name="X">mm.</param>
-/// <param name="Y">mm.</param>
-internal readonly record struct TrailPoint(double Time, double X, double Y);
-
-/// <summary>Where and why the vehicle stopped.</summary>
-/// <param name="Time">Seconds since the run's start.</param>
-/// <param name="X">mm.</param>
-/// <param name="Y">mm.</param>
-/// <param name="Why">What stopped it.</param>
-/// <param name="Task">The DriveTask that was stopped.</param>
-internal readonly record struct StopMark(double Time, double X, double Y, string Why, string Task);
-
-/// <summary>Tick statistics across a vehicle's DriveTasks.</summary>
-/// <param name="Count">Ticks.</param>
-/// <param name="Overruns">Overrunning ticks.</param>
-/// <param name="P50Ns">Median lateness (bucket upper bound), ns.</param>
-/// <param name="P99Ns">99th percentile, ns.</param>
-/// <param name="MaxNs">Worst, ns.</param>
-/// <param name="WindowMaxNs">The worst lateness of the ticks since the statistics were last read, ns; null if no tick ran.</param>
-/// <param name="Fresh">Whether the statistics were read in this update (false: carried over; the page's lateness chart takes only fresh windows).</param>
-internal readonly record struct TickView(long Count, long Overruns, long P50Ns, long P99Ns, long MaxNs, long? WindowMaxNs, bool Fresh = true);
-
-/// <summary>A command from the page and its result.</summary>
-/// <param name="Command">The command.</param>
-/// <param name="Result">What it did.</param>
-/// <param name="Sequence">Which command of the server's this was (1, 2, …).</param>
-internal sealed record CommandRecord(string Command, DashboardCommandResult Result, long Sequence);
