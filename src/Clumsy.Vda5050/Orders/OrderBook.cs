@@ -2,29 +2,6 @@ using System.Globalization;
 
 namespace Clumsy.Vda5050;
 
-/// <summary>What became of a received order.</summary>
-/// <remarks><b>Threads.</b> A value; any thread.</remarks>
-public enum OrderOutcome
-{
-    /// <summary>Taken over as a new order.</summary>
-    Accepted,
-
-    /// <summary>Taken over as an update of the current order.</summary>
-    Updated,
-
-    /// <summary>The same orderId and orderUpdateId again: discarded silently (§6.6.4.3).</summary>
-    Ignored,
-
-    /// <summary>Refused; <see cref="OrderDecision.Errors"/> says why. The order held before is unchanged.</summary>
-    Rejected,
-}
-
-/// <summary>The decision on a received order.</summary>
-/// <param name="Outcome">What became of it.</param>
-/// <param name="Errors">The errors to report when it was rejected; empty otherwise.</param>
-/// <remarks><b>Threads.</b> Immutable; any thread.</remarks>
-public sealed record OrderDecision(OrderOutcome Outcome, IReadOnlyList<Vda5050Error> Errors);
-
 /// <summary>
 /// The order a vehicle holds and the process of accepting an order or an order update (§6.6.2,
 /// Figure 8): (1) valid? else <c>validationError</c>; (2) a new orderId? then (3) refused with

@@ -251,24 +251,3 @@ public sealed record VehicleCapabilities
             : null;
     }
 }
-
-/// <summary>The vehicle's pose as the protocol sees it: metres and radians on a map.</summary>
-/// <param name="X">m.</param>
-/// <param name="Y">m.</param>
-/// <param name="Theta">rad.</param>
-/// <param name="MapId">The map.</param>
-/// <remarks><b>Threads.</b> Immutable; any thread.</remarks>
-public readonly record struct VehiclePose(double X, double Y, double Theta, string MapId);
-
-/// <summary>The straight line between two node positions, m and rad.</summary>
-/// <param name="Length">m.</param>
-/// <param name="Direction">rad, from the start node towards the end node.</param>
-internal readonly record struct EdgeGeometry(double Length, double Direction)
-{
-    public static EdgeGeometry Of(NodePosition from, NodePosition to)
-    {
-        double dx = to.X - from.X;
-        double dy = to.Y - from.Y;
-        return new EdgeGeometry(Math.Sqrt((dx * dx) + (dy * dy)), Math.Atan2(dy, dx));
-    }
-}

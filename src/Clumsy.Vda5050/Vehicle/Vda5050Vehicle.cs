@@ -959,12 +959,3 @@ public sealed class Vda5050Vehicle : IDisposable
     /// <summary>One edge to drive, in Clumsy units.</summary>
     private sealed record EdgePlan(Edge Edge, Node To, double SrcX, double SrcY, double DstX, double DstY, double Speed, long Generation, AgvPath? Path);
 }
-
-/// <summary>The state after a change.</summary>
-/// <param name="state">The snapshot.</param>
-/// <remarks><b>Threads.</b> The snapshot is the handler's own copy.</remarks>
-public sealed class StateChangedEventArgs(State state) : EventArgs
-{
-    /// <summary>The state after the change (header not stamped).</summary>
-    public State State { get; } = state;
-}
