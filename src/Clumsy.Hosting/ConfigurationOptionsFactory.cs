@@ -3,10 +3,6 @@ using Microsoft.Extensions.Options;
 
 namespace Clumsy.Hosting;
 
-/// <summary>The configuration section ClumsyCore's configuration is read from.</summary>
-/// <param name="Path">The section's path.</param>
-internal sealed record ClumsyConfigurationSection(string Path);
-
 /// <summary>
 /// Makes the <see cref="ClumsyCore.Configuration"/> options from the host's configuration through
 /// ClumsyCore's own validation (an immutable object cannot be bound member by member): a refused

@@ -3,33 +3,6 @@ using System.Text;
 
 namespace Clumsy.Serial;
 
-/// <summary>What a frame from the host to the motor controller asks for.</summary>
-public enum MotorFrameKind
-{
-    /// <summary><c>S</c>: a set-point (speed and steering angle); it restarts a motor stopped by the timeout.</summary>
-    SetPoint,
-
-    /// <summary><c>Z</c>: stop the motor now (speed 0, angle 0).</summary>
-    Zero,
-
-    /// <summary><c>K</c>: the host is alive and the last set-point holds.</summary>
-    KeepAlive,
-
-    /// <summary><c>T</c>: set the controller's timeout, ms.</summary>
-    SetTimeout,
-}
-
-/// <summary>
-/// One frame from the host to the motor controller, in the units of the wire: integer mm/s and
-/// milliradians (see <c>docs/serial-protocol.md</c>).
-/// </summary>
-/// <param name="Kind">What the frame asks for.</param>
-/// <param name="Sequence">The frame's sequence number, 0 – <see cref="MotorProtocol.MaxSequence"/>; replies name it.</param>
-/// <param name="Speed">Drive-wheel speed, mm/s (<see cref="MotorFrameKind.SetPoint"/> only).</param>
-/// <param name="AngleMrad">Steering angle, milliradians (<see cref="MotorFrameKind.SetPoint"/> only).</param>
-/// <param name="TimeoutMs">The controller timeout, ms (<see cref="MotorFrameKind.SetTimeout"/> only).</param>
-public readonly record struct MotorFrame(MotorFrameKind Kind, int Sequence, int Speed = 0, int AngleMrad = 0, int TimeoutMs = 0);
-
 /// <summary>
 /// The line protocol between Clumsy and a serial motor controller (<c>docs/serial-protocol.md</c>):
 /// one ASCII line per frame, <c>BODY*HH\n</c>, where <c>HH</c> is the XOR of the bytes of

@@ -3,13 +3,6 @@ using System.Text.Json;
 
 namespace Clumsy.Sim.Fleet;
 
-/// <summary>One vehicle's start pose on the fleet's map, in the protocol's units.</summary>
-/// <param name="Serial">The vehicle's serial number.</param>
-/// <param name="X">m.</param>
-/// <param name="Y">m.</param>
-/// <param name="Theta">rad, counter-clockwise from +x.</param>
-internal readonly record struct FleetStart(string Serial, double X, double Y, double Theta);
-
 /// <summary>
 /// The fleet command's <c>--map FILE</c>: the map's id and where each vehicle starts, in metres and
 /// radians as VDA 5050 gives positions:
