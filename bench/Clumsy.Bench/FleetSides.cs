@@ -296,6 +296,12 @@ internal sealed class ChildFleet : FleetSide
 /// <summary>Collects tick lateness per pilot from the engine's metrics (tag <c>clumsy.pilot.name</c>).</summary>
 internal sealed class LatenessListener : IDisposable
 {
+    /// <summary>The engine's meter, as README.md's "Metrics" documents it (what any listener outside the library sees).</summary>
+    private const string MeterName = "Clumsy.DriveTask";
+
+    /// <summary>The tag that names the pilot (the vehicle) on every measurement.</summary>
+    private const string PilotTag = "clumsy.pilot.name";
+
     private readonly MeterListener _listener = new();
     private readonly ConcurrentDictionary<string, ConcurrentBag<long>> _samples = new();
 
@@ -303,7 +309,7 @@ internal sealed class LatenessListener : IDisposable
     {
         _listener.InstrumentPublished = (instrument, l) =>
         {
-            if (instrument.Meter.Name == DriveTaskTelemetry.MeterName && instrument.Name == "clumsy.drivetask.tick.lateness")
+            if (instrument.Meter.Name == MeterName && instrument.Name == "clumsy.drivetask.tick.lateness")
             {
                 l.EnableMeasurementEvents(instrument);
             }
@@ -312,7 +318,7 @@ internal sealed class LatenessListener : IDisposable
         {
             foreach (KeyValuePair<string, object?> t in tags)
             {
-                if (t.Key == DriveTaskTelemetry.PilotTag && t.Value is string pilot)
+                if (t.Key == PilotTag && t.Value is string pilot)
                 {
                     _samples.GetOrAdd(pilot, _ => []).Add((long)(value * 1e9));
                 }

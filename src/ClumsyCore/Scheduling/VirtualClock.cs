@@ -153,7 +153,7 @@ public sealed class VirtualClock : DriveClock
     /// <summary>Whether a wait is over before it starts: its signal is set, or its deadline has come. Under the lock.</summary>
     private bool EndsAtOnce(long deadline, VirtualSignal? vs, out bool signaled)
     {
-        signaled = vs is not null && vs.IsSetUnderLock;
+        signaled = vs is not null && vs.IsSet;
         return signaled || deadline <= _now;
     }
 
@@ -472,9 +472,6 @@ public sealed class VirtualClock : DriveClock
         }
 
         public override bool IsSet => _set;
-
-        /// <summary>Whether the signal is set; under the clock's lock.</summary>
-        public bool IsSetUnderLock => _set;
 
         private VirtualClock Owner => (VirtualClock)Clock;
 
