@@ -164,13 +164,6 @@ internal struct LatencyHistogram
         return new LatencySummary(n, min, mean, Percentile(0.50, n, min, max, zeros), Percentile(0.99, n, min, max, zeros), Percentile(0.999, n, min, max, zeros), max);
     }
 
-    /// <summary>The value below which a fraction <paramref name="q"/> of samples lie (bucket midpoint, clamped to min/max).</summary>
-    public readonly long Percentile(double q)
-    {
-        long n = Volatile.Read(in _count);
-        return n == 0 ? 0 : Percentile(q, n, Volatile.Read(in _min), Volatile.Read(in _max), 0);
-    }
-
     /// <summary>The percentile among the first <paramref name="n"/> samples (a writer may be adding more), <paramref name="zeros"/> of them 0 and not in the buckets.</summary>
     private readonly long Percentile(double q, long n, long min, long max, long zeros)
     {
