@@ -205,8 +205,8 @@ public sealed class DashboardServer : IAsyncDisposable
     public void SetTimeline(IDashboardTimeline? timeline) => Volatile.Write(ref _timeline, timeline);
 
     /// <summary>Makes one update now (as the timer does): reads every vehicle and sends the result to every stream.</summary>
-    /// <remarks>For tests and programs that drive time themselves; an update already running makes this return at once.</remarks>
-    public void UpdateNow() => OnTimer();
+    /// <remarks>A test hook (a program that drives time itself gives <see cref="DashboardOptions.TimeProvider"/>); an update already running makes this return at once.</remarks>
+    internal void UpdateNow() => OnTimer();
 
     /// <summary>Ends the streams and stops the server.</summary>
     /// <returns>When it has stopped.</returns>
