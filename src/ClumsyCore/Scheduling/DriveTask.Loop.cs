@@ -213,10 +213,10 @@ public sealed partial class DriveTask
         protected override string EngineFailure => "the DriveTask engine failed";
 
         /// <inheritdoc/>
-        public override long SpinNs => Volatile.Read(ref Task._spinNs);
+        public override long SpinNs => Task._spin?.Ns ?? 0;
 
         /// <inheritdoc/>
-        public override void ObserveWake(long overshootNs) => Task.AdaptSpin(overshootNs);
+        public override void ObserveWake(long overshootNs) => Task._spin?.Observe(overshootNs);
 
         /// <inheritdoc/>
         public override long Run(ref long now)

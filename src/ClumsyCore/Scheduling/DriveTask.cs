@@ -65,43 +65,8 @@ public sealed partial class DriveTask
     /// <summary>Set when the task has ended.</summary>
     private readonly ClockSignal _completed;
 
-    /// <summary>How long before each deadline the dedicated loop spins instead of sleeping, in nanoseconds (set before the loop starts).</summary>
-    private long _spinNs;
-
-    /// <summary>The default spin this task starts with (no spin set by its options or clock), granted within <see cref="DefaultSpinBudgetPpm"/>.</summary>
-    private readonly long _defaultSpinNs;
-
-    /// <summary>Adapts the default spin to the wake-ups observed (a default spin on a real-time clock only); the loop's thread only.</summary>
-    private readonly SpinAdvisor? _spinAdvisor;
-
-    /// <summary>Whether default spins adapt to the wake-ups observed (off only in the spin budget's own tests).</summary>
-    internal static bool AdaptiveSpin { get; set; } = true;
-
-    /// <summary>
-    /// The last spin advised to any task of the process, ns (0 before the first): a new task starts
-    /// with it, since the host's wake-ups do not depend on which task sleeps — a movement of a few
-    /// seconds would otherwise spend its first 64 ticks on the fixed start value.
-    /// </summary>
-    internal static long LastSpinAdviceNs
-    {
-        get => Volatile.Read(ref s_lastSpinAdviceNs);
-        set => Volatile.Write(ref s_lastSpinAdviceNs, value);
-    }
-
-    /// <summary>See <see cref="LastSpinAdviceNs"/>.</summary>
-    private static long s_lastSpinAdviceNs;
-
-    /// <summary>The share of a core, in millionths, this task's granted default spin holds in <see cref="s_defaultSpinPpm"/>.</summary>
-    private long _spinSharePpm;
-
-    /// <summary>The longest default spin before a deadline.</summary>
-    private static readonly TimeSpan s_maxDefaultSpin = TimeSpan.FromMicroseconds(200);
-
-    /// <summary>What the default spins of all running tasks may cost together: 10 % of one core, in millionths.</summary>
-    internal const long DefaultSpinBudgetPpm = 100_000;
-
-    /// <summary>The share of a core the default spins of the running tasks cost now, in millionths.</summary>
-    private static long s_defaultSpinPpm;
+    /// <summary>How long the dedicated loop spins before each deadline; null on a virtual clock and a shared scheduler (no spin).</summary>
+    private readonly LoopSpin? _spin;
 
     /// <summary>Completes when the task has ended, for <see cref="WaitAsync"/>.</summary>
     private readonly TaskCompletionSource<int> _completion = new(TaskCreationOptions.RunContinuationsAsynchronously);
@@ -204,10 +169,9 @@ public sealed partial class DriveTask
         if (!_hot.Clock.IsVirtual && _scheduler is null)
         {
             TimeSpan? chosen = options.Spin ?? (_hot.Clock.Spin > TimeSpan.Zero ? _hot.Clock.Spin : null);
-            _spinNs = chosen is { } c ? DriveClock.ToNanoseconds(c) : 0;
-            _defaultSpinNs = chosen is null ? InitialSpinNs(interval) : 0;
-            _spinAdvisor = chosen is null ? new SpinAdvisor(0, DriveClock.ToNanoseconds(MaxAdaptiveSpin(interval))) : null;
+            _spin = chosen is { } c ? LoopSpin.Fixed(c, interval) : LoopSpin.Default(interval);
         }
+
         _logger = options.Logger is null ? s_logger : GuardedLogger.Guard(options.Logger);
         _priorityAsked = options.Priority;
         _completed = _hot.Clock.CreateSignal();
@@ -270,7 +234,10 @@ public sealed partial class DriveTask
     /// How long before each deadline the task's loop stops sleeping and spins (zero on a virtual
     /// clock and on a shared scheduler); see <see cref="DriveTaskOptions.Spin"/>.
     /// </summary>
-    public TimeSpan Spin => DriveClock.ToTimeSpan(Volatile.Read(ref _spinNs));
+    public TimeSpan Spin => DriveClock.ToTimeSpan(_spin?.Ns ?? 0);
+
+    /// <summary>The loop's spin, or null (virtual clock, shared scheduler): for the spin budget's tests.</summary>
+    internal LoopSpin? SpinControl => _spin;
 
     /// <summary>Where the task is in its life.</summary>
     public DriveTaskState State => (DriveTaskState)_hot.State;
@@ -541,125 +508,6 @@ public sealed partial class DriveTask
     /// <param name="zeroingFailure">The drives the stopper could not zero, if any: kept with the reason.</param>
     internal bool StopCore(StopReason reason, string detail, AggregateException? zeroingFailure = null) => TryStop(reason, -1, null, detail, zeroingFailure);
 
-    /// <summary>
-    /// Grants the default spin if the default spins of the running tasks stay within 10 % of one core
-    /// with it (a few tasks spin; a thousand do not all burn a core each); else the task sleeps to
-    /// its deadlines without spinning.
-    /// </summary>
-    private void TakeDefaultSpin()
-    {
-        if (_defaultSpinNs == 0)
-        {
-            return;
-        }
-
-        long share = Math.Max(1, _defaultSpinNs * 1_000_000 / _hot.PeriodNs);
-        long current = Volatile.Read(ref s_defaultSpinPpm);
-        while (current + share <= DefaultSpinBudgetPpm)
-        {
-            long seen = Interlocked.CompareExchange(ref s_defaultSpinPpm, current + share, current);
-            if (seen == current)
-            {
-                _spinSharePpm = share;
-                Volatile.Write(ref _spinNs, _defaultSpinNs);
-                return;
-            }
-
-            current = seen;
-        }
-    }
-
-    /// <summary>Gives the default spin's share back (once) when the task ends.</summary>
-    private void ReturnDefaultSpin()
-    {
-        long share = Interlocked.Exchange(ref _spinSharePpm, 0);
-        if (share != 0)
-        {
-            Interlocked.Add(ref s_defaultSpinPpm, -share);
-        }
-    }
-
-    /// <summary>A wake-up of the loop thread was <paramref name="overshootNs"/> late: adapt the default spin when advice is due.</summary>
-    private void AdaptSpin(long overshootNs)
-    {
-        if (_spinAdvisor is null || !AdaptiveSpin)
-        {
-            return;
-        }
-
-        long advice = _spinAdvisor.Observe(overshootNs);
-        if (advice >= 0)
-        {
-            LastSpinAdviceNs = advice;
-            ApplySpinAdvice(advice);
-        }
-    }
-
-    /// <summary>
-    /// Sets the default spin to <paramref name="spinNs"/>, within the process-wide budget: a smaller
-    /// spin gives share back at once; a larger one takes what the budget has left, and no more.
-    /// The loop's thread only (and the budget's tests, with <see cref="AdaptiveSpin"/> off).
-    /// </summary>
-    /// <param name="spinNs">The advised spin, ns.</param>
-    internal void ApplySpinAdvice(long spinNs)
-    {
-        long wanted = Math.Max(1, spinNs * 1_000_000 / _hot.PeriodNs);
-        long held = Volatile.Read(ref _spinSharePpm);
-        if (wanted <= held)
-        {
-            Interlocked.Add(ref s_defaultSpinPpm, wanted - held);
-            Volatile.Write(ref _spinSharePpm, wanted);
-            Volatile.Write(ref _spinNs, spinNs);
-            return;
-        }
-
-        long current = Volatile.Read(ref s_defaultSpinPpm);
-        while (true)
-        {
-            long grant = Math.Min(wanted - held, DefaultSpinBudgetPpm - current);
-            if (grant <= 0)
-            {
-                return; // the budget is used up: keep the spin held
-            }
-
-            long seen = Interlocked.CompareExchange(ref s_defaultSpinPpm, current + grant, current);
-            if (seen == current)
-            {
-                Volatile.Write(ref _spinSharePpm, held + grant);
-                Volatile.Write(ref _spinNs, grant == wanted - held ? spinNs : (held + grant) * _hot.PeriodNs / 1_000_000);
-                return;
-            }
-
-            current = seen;
-        }
-    }
-
-    /// <summary>The spin a default-spin task starts with: the process's last advice, within this interval's bound, else <see cref="DefaultSpin"/>.</summary>
-    private static long InitialSpinNs(TimeSpan interval)
-    {
-        long remembered = AdaptiveSpin ? LastSpinAdviceNs : 0;
-        return remembered > 0
-            ? Math.Min(remembered, DriveClock.ToNanoseconds(MaxAdaptiveSpin(interval)))
-            : DriveClock.ToNanoseconds(DefaultSpin(interval));
-    }
-
-    /// <summary>The most an adaptive spin may be: 2.5 % of the interval, at most 2 ms.</summary>
-    private static TimeSpan MaxAdaptiveSpin(TimeSpan interval)
-    {
-        TimeSpan share = interval / 40;
-        return share < TimeSpan.FromMilliseconds(2) ? share : TimeSpan.FromMilliseconds(2);
-    }
-
-    /// <summary>The share of a core the default spins of the running tasks cost now, in millionths (for tests).</summary>
-    internal static long DefaultSpinInUsePpm => Volatile.Read(ref s_defaultSpinPpm);
-
-    /// <summary>The spin a task starts with when its options and its clock set none: 1 % of the interval, at most 200 µs (then adapted).</summary>
-    private static TimeSpan DefaultSpin(TimeSpan interval)
-    {
-        TimeSpan onePercent = interval / 100;
-        return onePercent < s_maxDefaultSpin ? onePercent : s_maxDefaultSpin;
-    }
-
     /// <summary>Formats the task for diagnostics.</summary>
     /// <returns>Name and state.</returns>
     public override string ToString() => $"{Name} ({State})";
@@ -697,13 +545,13 @@ public sealed partial class DriveTask
         DriveTaskTelemetry.TaskStarted(_tags);
         try
         {
-            TakeDefaultSpin();
+            _spin?.Take();
             work.Host.Add(work);
         }
         catch
         {
             // Nothing ran: give the vehicle back and leave no executor or registration behind.
-            ReturnDefaultSpin();
+            _spin?.Return();
             work.Host.TaskEnded(this);
             s_running.TryRemove(enumerator, out _);
             _hot.State = (int)DriveTaskState.Ended;
@@ -916,7 +764,7 @@ public sealed partial class DriveTask
 
     private void Finish()
     {
-        ReturnDefaultSpin();
+        _spin?.Return();
         _movementWork?.Host.TaskEnded(this);
         if (_hot.Movement is not null)
         {

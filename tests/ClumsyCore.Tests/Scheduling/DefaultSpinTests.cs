@@ -27,7 +27,7 @@ public sealed class DefaultSpinTests
             Spin = spinUs is double us ? TimeSpan.FromMicroseconds(us) : null,
         };
 
-        DriveTask.AdaptiveSpin = false; // the start value, not what earlier tasks of this process were advised
+        LoopSpin.Adaptive = false; // the start value, not what earlier tasks of this process were advised
         try
         {
             var task = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), options);
@@ -37,15 +37,15 @@ public sealed class DefaultSpinTests
         }
         finally
         {
-            DriveTask.AdaptiveSpin = true;
+            LoopSpin.Adaptive = true;
         }
     }
 
     [Fact]
     public void A_new_task_starts_with_the_spin_last_advised_in_the_process_within_its_own_bound()
     {
-        long saved = DriveTask.LastSpinAdviceNs;
-        DriveTask.LastSpinAdviceNs = 80_000;
+        long saved = LoopSpin.LastAdviceNs;
+        LoopSpin.LastAdviceNs = 80_000;
         try
         {
             DriveTask at20 = DriveTask.WaitDriveTaskBegin(new Probe(DriveClock.RealTime).Movement(1), new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) });
@@ -58,14 +58,14 @@ public sealed class DefaultSpinTests
         }
         finally
         {
-            DriveTask.LastSpinAdviceNs = saved;
+            LoopSpin.LastAdviceNs = saved;
         }
     }
 
     [Fact]
     public void DefaultSpin_AllRunningTasksTogetherStayWithinTenPercentOfACore_AndTheShareComesBack()
     {
-        Assert.Equal(0, DriveTask.DefaultSpinInUsePpm); // nothing else holds part of the budget
+        Assert.Equal(0, LoopSpin.InUsePpm); // nothing else holds part of the budget
         static IEnumerable<bool> Forever()
         {
             while (true)
@@ -76,7 +76,7 @@ public sealed class DefaultSpinTests
 
         var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) };
         var tasks = new List<DriveTask>();
-        DriveTask.AdaptiveSpin = false; // the spins stay as granted at the start, however slowly this test runs
+        LoopSpin.Adaptive = false; // the spins stay as granted at the start, however slowly this test runs
         try
         {
             for (int i = 0; i < 11; i++)
@@ -86,11 +86,11 @@ public sealed class DefaultSpinTests
 
             Assert.All(tasks.Take(10), t => Assert.Equal(TimeSpan.FromMicroseconds(200), t.Spin));
             Assert.Equal(TimeSpan.Zero, tasks[10].Spin); // the budget (10 %) is used up
-            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
 
             tasks[0].Stop();
             Assert.Throws<DriveStoppedException>(() => tasks[0].Wait());
-            Assert.Equal(DriveTask.DefaultSpinBudgetPpm - 10_000, DriveTask.DefaultSpinInUsePpm);
+            Assert.Equal(LoopSpin.BudgetPpm - 10_000, LoopSpin.InUsePpm);
             tasks.Add(DriveTask.WaitDriveTaskBegin(Forever(), options));
             Assert.Equal(TimeSpan.FromMicroseconds(200), tasks[^1].Spin); // the share came back
         }
@@ -106,19 +106,19 @@ public sealed class DefaultSpinTests
                 Assert.Throws<DriveStoppedException>(() => t.Wait());
             }
 
-            DriveTask.AdaptiveSpin = true;
+            LoopSpin.Adaptive = true;
         }
 
-        Assert.Equal(0, DriveTask.DefaultSpinInUsePpm);
+        Assert.Equal(0, LoopSpin.InUsePpm);
     }
 
     [Fact]
     public void An_adapted_spin_gives_share_back_at_once_and_takes_no_more_than_the_budget_has_left()
     {
-        Assert.Equal(0, DriveTask.DefaultSpinInUsePpm);
+        Assert.Equal(0, LoopSpin.InUsePpm);
         var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) };
         var tasks = new List<DriveTask>();
-        DriveTask.AdaptiveSpin = false; // only this test applies advice
+        LoopSpin.Adaptive = false; // only this test applies advice
         try
         {
             for (int i = 0; i < 10; i++)
@@ -126,19 +126,19 @@ public sealed class DefaultSpinTests
                 tasks.Add(DriveTask.WaitDriveTaskBegin(Forever(), options)); // 200 µs of 20 ms = 1 % each: the budget is full
             }
 
-            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
 
-            tasks[0].ApplySpinAdvice(50_000); // a quiet host: 50 µs
+            tasks[0].SpinControl!.Apply(50_000); // a quiet host: 50 µs
             Assert.Equal(TimeSpan.FromMicroseconds(50), tasks[0].Spin);
-            Assert.Equal(DriveTask.DefaultSpinBudgetPpm - 7_500, DriveTask.DefaultSpinInUsePpm);
+            Assert.Equal(LoopSpin.BudgetPpm - 7_500, LoopSpin.InUsePpm);
 
-            tasks[1].ApplySpinAdvice(400_000); // wants 2 %: 1 % held + 0.375 % left in the budget
+            tasks[1].SpinControl!.Apply(400_000); // wants 2 %: 1 % held + 0.375 % left in the budget
             Assert.Equal(TimeSpan.FromMicroseconds(350), tasks[1].Spin);
-            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
 
-            tasks[2].ApplySpinAdvice(300_000); // nothing left: keeps what it holds
+            tasks[2].SpinControl!.Apply(300_000); // nothing left: keeps what it holds
             Assert.Equal(TimeSpan.FromMicroseconds(200), tasks[2].Spin);
-            Assert.Equal(DriveTask.DefaultSpinBudgetPpm, DriveTask.DefaultSpinInUsePpm);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
         }
         finally
         {
@@ -152,10 +152,10 @@ public sealed class DefaultSpinTests
                 Assert.Throws<DriveStoppedException>(() => t.Wait());
             }
 
-            DriveTask.AdaptiveSpin = true;
+            LoopSpin.Adaptive = true;
         }
 
-        Assert.Equal(0, DriveTask.DefaultSpinInUsePpm); // every adapted share came back
+        Assert.Equal(0, LoopSpin.InUsePpm); // every adapted share came back
     }
 
     [Fact]
