@@ -96,15 +96,7 @@ public sealed class DefaultSpinTests
         }
         finally
         {
-            foreach (DriveTask t in tasks)
-            {
-                t.Stop();
-            }
-
-            foreach (DriveTask t in tasks)
-            {
-                Assert.Throws<DriveStoppedException>(() => t.Wait());
-            }
+            StopAll(tasks);
 
             LoopSpin.Adaptive = true;
         }
@@ -142,15 +134,7 @@ public sealed class DefaultSpinTests
         }
         finally
         {
-            foreach (DriveTask t in tasks)
-            {
-                t.Stop();
-            }
-
-            foreach (DriveTask t in tasks)
-            {
-                Assert.Throws<DriveStoppedException>(() => t.Wait());
-            }
+            StopAll(tasks);
 
             LoopSpin.Adaptive = true;
         }
@@ -189,15 +173,7 @@ public sealed class DefaultSpinTests
         }
         finally
         {
-            foreach (DriveTask t in tasks)
-            {
-                t.Stop();
-            }
-
-            foreach (DriveTask t in tasks)
-            {
-                Assert.Throws<DriveStoppedException>(() => t.Wait());
-            }
+            StopAll(tasks);
         }
 
         Assert.Equal(before, ThreadTuning.FifoLoops); // every place came back when its thread ended
@@ -208,6 +184,20 @@ public sealed class DefaultSpinTests
         while (true)
         {
             yield return true;
+        }
+    }
+
+    /// <summary>Stops every task and waits for each: each ends as stopped from outside.</summary>
+    private static void StopAll(List<DriveTask> tasks)
+    {
+        foreach (DriveTask t in tasks)
+        {
+            t.Stop();
+        }
+
+        foreach (DriveTask t in tasks)
+        {
+            Assert.Throws<DriveStoppedException>(() => t.Wait());
         }
     }
 }
