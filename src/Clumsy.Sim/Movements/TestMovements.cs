@@ -75,7 +75,7 @@ internal sealed class FailMovement : MovementDefinition
     {
         if (string.IsNullOrWhiteSpace(message))
         {
-            throw new ArgumentException("FailMovement.message must not be empty.", nameof(message));
+            throw ParameterRange.Invalid(nameof(message), "FailMovement.message must not be empty");
         }
 
         TestMovementChecks.Speed(speed, nameof(speed));
@@ -110,7 +110,7 @@ internal static class TestMovementChecks
     {
         if (!(Math.Abs(value) <= SteeringLineFollowing.MaxBaseSpeed))
         {
-            throw new ArgumentOutOfRangeException(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be a finite speed within ±{SteeringLineFollowing.MaxBaseSpeed} mm/s; it is {value}."));
+            throw ParameterRange.OutOfRange(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be a finite speed within ±{SteeringLineFollowing.MaxBaseSpeed} mm/s; it is {value}"));
         }
     }
 
@@ -119,7 +119,7 @@ internal static class TestMovementChecks
     {
         if (!(value >= min && value <= max))
         {
-            throw new ArgumentOutOfRangeException(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be between {min} and {max} ms; it is {value}."));
+            throw ParameterRange.OutOfRange(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be between {min} and {max} ms; it is {value}"), min, max);
         }
     }
 }

@@ -26,7 +26,7 @@ public sealed class TimeoutCheck : MovementDefinition
         RequireFinite(timeout, nameof(timeout), "ms");
         if (!(timeout >= 1 && timeout <= 86_400_000))
         {
-            throw new ArgumentOutOfRangeException(nameof(timeout), timeout, "TimeoutCheck.timeout must be between 1 and 86400000 ms.");
+            throw ParameterRange.OutOfRange(nameof(timeout), timeout, "TimeoutCheck.timeout must be between 1 and 86400000 ms", 1, 86400000);
         }
 
         PilotBase pilot = ResolvePilot();

@@ -45,13 +45,8 @@ public abstract class MovementDefinition
     /// <param name="name">The parameter's name.</param>
     /// <param name="unit">Its unit, for the message.</param>
     /// <exception cref="ArgumentOutOfRangeException">The value is not finite.</exception>
-    protected void RequireFinite(double value, string name, string unit)
-    {
-        if (!double.IsFinite(value))
-        {
-            throw new ArgumentOutOfRangeException(name, value, $"{GetType().Name}.{name} must be a finite number of {unit}; it is {value}.");
-        }
-    }
+    protected void RequireFinite(double value, string name, string unit) =>
+        ParameterRange.RequireFinite(value, GetType().Name, name, unit);
 
     /// <summary>Throws when <paramref name="value"/> is not within [<paramref name="min"/>, <paramref name="max"/>] (NaN included).</summary>
     /// <param name="value">The value.</param>
@@ -60,13 +55,8 @@ public abstract class MovementDefinition
     /// <param name="max">The largest value allowed.</param>
     /// <param name="unit">Its unit, for the message.</param>
     /// <exception cref="ArgumentOutOfRangeException">The value is out of range; the message names the movement, the parameter and the range.</exception>
-    protected void RequireRange(double value, string name, double min, double max, string unit)
-    {
-        if (!(value >= min && value <= max))
-        {
-            throw new ArgumentOutOfRangeException(name, value, $"{GetType().Name}.{name} must be between {min} and {max} {unit}; it is {value}.");
-        }
-    }
+    protected void RequireRange(double value, string name, double min, double max, string unit) =>
+        ParameterRange.Require(value, GetType().Name, name, min, max, unit);
 
     /// <summary>A sequence that carries its pilot.</summary>
     internal sealed class BoundSequence(PilotBase pilot, IEnumerable<bool> inner) : IEnumerable<bool>, IDriveTaskBinding

@@ -30,12 +30,12 @@ public sealed class ObstacleCloseCheck : MovementDefinition
         RequireFinite(distThres, nameof(distThres), "mm");
         if (distThres <= 0)
         {
-            throw new ArgumentOutOfRangeException(nameof(distThres), distThres, $"ObstacleCloseCheck.distThres must be positive (mm); it is {distThres}.");
+            throw ParameterRange.OutOfRange(nameof(distThres), distThres, $"ObstacleCloseCheck.distThres must be positive (mm); it is {distThres}");
         }
 
         if (!(staleAfter >= 1 && staleAfter <= 60000))
         {
-            throw new ArgumentOutOfRangeException(nameof(staleAfter), staleAfter, "ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms.");
+            throw ParameterRange.OutOfRange(nameof(staleAfter), staleAfter, "ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms", 1, 60000);
         }
 
         PilotBase pilot = ResolvePilot();

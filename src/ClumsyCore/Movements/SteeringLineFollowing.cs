@@ -113,7 +113,7 @@ public sealed class SteeringLineFollowing : MovementDefinition
         RequireFinite(speed, nameof(basespeed), "mm/s");
         if (speed == 0 || Math.Abs(speed) > MaxBaseSpeed)
         {
-            throw new ArgumentOutOfRangeException(nameof(basespeed), speed, $"SteeringLineFollowing.basespeed must be non-zero and within ±{MaxBaseSpeed} mm/s (negative drives in reverse); it is {speed}.");
+            throw ParameterRange.OutOfRange(nameof(basespeed), speed, $"SteeringLineFollowing.basespeed must be non-zero and within ±{MaxBaseSpeed} mm/s (negative drives in reverse); it is {speed}", -MaxBaseSpeed, MaxBaseSpeed);
         }
 
         RequireRange(acceleration, nameof(acceleration), 1, 10_000, "mm/s²");
@@ -127,7 +127,7 @@ public sealed class SteeringLineFollowing : MovementDefinition
         }
         if (!(maxSteer >= 0.01 && maxSteer < Math.PI / 2))
         {
-            throw new ArgumentOutOfRangeException(nameof(maxSteer), maxSteer, $"SteeringLineFollowing.maxSteer must be at least 0.01 rad and less than π/2 rad; it is {maxSteer}.");
+            throw ParameterRange.OutOfRange(nameof(maxSteer), maxSteer, $"SteeringLineFollowing.maxSteer must be at least 0.01 rad and less than π/2 rad; it is {maxSteer}", 0.01, Math.PI / 2);
         }
 
         double dx = dstX - srcX;
@@ -135,15 +135,13 @@ public sealed class SteeringLineFollowing : MovementDefinition
         double length = Math.Sqrt((dx * dx) + (dy * dy));
         if (!(length >= MinLineLength))
         {
-            throw new ArgumentException(
-                $"SteeringLineFollowing: src equals dst (srcX, srcY) = (dstX, dstY) = ({srcX}, {srcY}); there is no line to follow.",
-                nameof(dstX));
+            throw ParameterRange.Invalid(nameof(dstX), $"SteeringLineFollowing: src equals dst (srcX, srcY) = (dstX, dstY) = ({srcX}, {srcY}); there is no line to follow");
         }
 
         PilotBase pilot = ResolvePilot();
         var line = new Line(srcX, srcY, dx / length, dy / length, length);
         double wb = double.IsNaN(wheelbase) ? pilot.Wheelbase : wheelbase;
-        RequireRange(wb, "wheelbase (from the pilot)", 100, 20_000, "mm");
+        ParameterRange.Require(wb, GetType().Name, "wheelbase (from the pilot)", 100, 20_000, "mm", parameter: nameof(wheelbase));
         return Bind(pilot, Run(pilot, line, new Tuning(this, wb, speed)));
     }
 

@@ -94,7 +94,7 @@ public sealed class SteeringPathFollowing : MovementDefinition
         RequireFinite(speed, nameof(basespeed), "mm/s");
         if (speed == 0 || Math.Abs(speed) > SteeringLineFollowing.MaxBaseSpeed)
         {
-            throw new ArgumentOutOfRangeException(nameof(basespeed), speed, $"SteeringPathFollowing.basespeed must be non-zero and within ±{SteeringLineFollowing.MaxBaseSpeed} mm/s (negative drives in reverse); it is {speed}.");
+            throw ParameterRange.OutOfRange(nameof(basespeed), speed, $"SteeringPathFollowing.basespeed must be non-zero and within ±{SteeringLineFollowing.MaxBaseSpeed} mm/s (negative drives in reverse); it is {speed}", -SteeringLineFollowing.MaxBaseSpeed, SteeringLineFollowing.MaxBaseSpeed);
         }
 
         RequireRange(acceleration, nameof(acceleration), 1, 10_000, "mm/s²");
@@ -106,7 +106,7 @@ public sealed class SteeringPathFollowing : MovementDefinition
         RequireRange(creepSpeed, nameof(creepSpeed), 1, 1000, "mm/s");
         if (!(maxSteer >= 0.01 && maxSteer < Math.PI / 2))
         {
-            throw new ArgumentOutOfRangeException(nameof(maxSteer), maxSteer, $"SteeringPathFollowing.maxSteer must be at least 0.01 rad and less than π/2 rad; it is {maxSteer}.");
+            throw ParameterRange.OutOfRange(nameof(maxSteer), maxSteer, $"SteeringPathFollowing.maxSteer must be at least 0.01 rad and less than π/2 rad; it is {maxSteer}", 0.01, Math.PI / 2);
         }
 
         PilotBase pilot = ResolvePilot();

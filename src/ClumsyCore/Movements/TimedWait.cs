@@ -15,7 +15,7 @@ public sealed class TimedWait : MovementDefinition
         RequireFinite(duration, nameof(duration), "ms");
         if (duration < 0 || duration > 86_400_000)
         {
-            throw new ArgumentOutOfRangeException(nameof(duration), duration, "TimedWait.duration must be between 0 and 86400000 ms.");
+            throw ParameterRange.OutOfRange(nameof(duration), duration, "TimedWait.duration must be between 0 and 86400000 ms", 0, 86400000);
         }
 
         PilotBase pilot = ResolvePilot();
@@ -64,17 +64,17 @@ public sealed class SteerTo : MovementDefinition
         RequireFinite(angle, nameof(angle), "rad");
         if (Math.Abs(angle) > Math.PI / 2)
         {
-            throw new ArgumentOutOfRangeException(nameof(angle), angle, "SteerTo.angle must be within ±π/2 rad.");
+            throw ParameterRange.OutOfRange(nameof(angle), angle, "SteerTo.angle must be within ±π/2 rad", -Math.PI / 2, Math.PI / 2);
         }
 
         if (!(tolerance >= 0.0001 && tolerance <= 0.5))
         {
-            throw new ArgumentOutOfRangeException(nameof(tolerance), tolerance, "SteerTo.tolerance must be between 0.0001 and 0.5 rad.");
+            throw ParameterRange.OutOfRange(nameof(tolerance), tolerance, "SteerTo.tolerance must be between 0.0001 and 0.5 rad", 0.0001, 0.5);
         }
 
         if (!(timeout >= 1 && timeout <= 600_000))
         {
-            throw new ArgumentOutOfRangeException(nameof(timeout), timeout, "SteerTo.timeout must be between 1 and 600000 ms.");
+            throw ParameterRange.OutOfRange(nameof(timeout), timeout, "SteerTo.timeout must be between 1 and 600000 ms", 1, 600000);
         }
 
         PilotBase pilot = ResolvePilot();

@@ -28,22 +28,22 @@ public sealed class WaitForClearance : MovementDefinition
         RequireFinite(distClear, nameof(distClear), "mm");
         if (distClear <= 0)
         {
-            throw new ArgumentOutOfRangeException(nameof(distClear), distClear, "WaitForClearance.distClear must be positive (mm).");
+            throw ParameterRange.OutOfRange(nameof(distClear), distClear, "WaitForClearance.distClear must be positive (mm)");
         }
 
         if (!(holdTime >= 0 && holdTime <= 600_000))
         {
-            throw new ArgumentOutOfRangeException(nameof(holdTime), holdTime, "WaitForClearance.holdTime must be between 0 and 600000 ms.");
+            throw ParameterRange.OutOfRange(nameof(holdTime), holdTime, "WaitForClearance.holdTime must be between 0 and 600000 ms", 0, 600000);
         }
 
         if (!(staleAfter >= 1 && staleAfter <= 60_000))
         {
-            throw new ArgumentOutOfRangeException(nameof(staleAfter), staleAfter, "WaitForClearance.staleAfter must be between 1 and 60000 ms.");
+            throw ParameterRange.OutOfRange(nameof(staleAfter), staleAfter, "WaitForClearance.staleAfter must be between 1 and 60000 ms", 1, 60000);
         }
 
         if (!(timeout >= 0 && timeout <= 86_400_000))
         {
-            throw new ArgumentOutOfRangeException(nameof(timeout), timeout, "WaitForClearance.timeout must be between 0 and 86400000 ms (0: no timeout).");
+            throw ParameterRange.OutOfRange(nameof(timeout), timeout, "WaitForClearance.timeout must be between 0 and 86400000 ms (0: no timeout)", 0, 86400000);
         }
 
         PilotBase pilot = ResolvePilot();

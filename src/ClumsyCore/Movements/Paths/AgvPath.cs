@@ -37,7 +37,7 @@ public sealed class AgvPath
         PathSegment[] list = [.. segments];
         if (list.Length == 0)
         {
-            throw new ArgumentException("AgvPath: a path needs at least one segment.", nameof(segments));
+            throw ParameterRange.Invalid(nameof(segments), "AgvPath: a path needs at least one segment");
         }
 
         var buffer = new SampleBuffer();
@@ -52,9 +52,9 @@ public sealed class AgvPath
                 double gap = Math.Sqrt(((sx - ex) * (sx - ex)) + ((sy - ey) * (sy - ey)));
                 if (!(gap <= MaxJointGap))
                 {
-                    throw new ArgumentException(
-                        $"AgvPath: segment {i} starts at ({sx:0.###}, {sy:0.###}) but segment {i - 1} ends at ({ex:0.###}, {ey:0.###}), {gap:0.###} mm away; consecutive segments must join (within {MaxJointGap} mm).",
-                        nameof(segments));
+                    throw ParameterRange.Invalid(
+                        nameof(segments),
+                        $"AgvPath: segment {i} starts at ({sx:0.###}, {sy:0.###}) but segment {i - 1} ends at ({ex:0.###}, {ey:0.###}), {gap:0.###} mm away; consecutive segments must join (within {MaxJointGap} mm)");
                 }
 
                 double turn = Math.Abs(Math.IEEERemainder(seg.StartHeading - list[i - 1].EndHeading, 2 * Math.PI));
@@ -184,7 +184,7 @@ public sealed class AgvPath
     {
         if (!(radius >= 1 && radius <= 1e6))
         {
-            throw new ArgumentOutOfRangeException(nameof(radius), radius, $"AgvPath.WithRoundedCorners: radius must be between 1 and 1000000 mm; it is {radius}.");
+            throw ParameterRange.OutOfRange(nameof(radius), radius, $"AgvPath.WithRoundedCorners: radius must be between 1 and 1000000 mm; it is {radius}");
         }
 
         return _sharpJoints.Length == 0 ? this : new AgvPath(this, radius);

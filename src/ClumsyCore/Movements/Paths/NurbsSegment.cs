@@ -29,18 +29,18 @@ internal sealed class NurbsSegment : PathSegment
     {
         if (degree is < 1 or > 3)
         {
-            throw new ArgumentException($"PathSegment.Nurbs: degree must be 1, 2 or 3; it is {degree}.", nameof(degree));
+            throw ParameterRange.Invalid(nameof(degree), $"PathSegment.Nurbs: degree must be 1, 2 or 3; it is {degree}");
         }
 
         int n = points.Count;
         if (n < degree + 1)
         {
-            throw new ArgumentException($"PathSegment.Nurbs: a degree-{degree} curve needs at least {degree + 1} control points; it has {n}.", nameof(points));
+            throw ParameterRange.Invalid(nameof(points), $"PathSegment.Nurbs: a degree-{degree} curve needs at least {degree + 1} control points; it has {n}");
         }
 
         if (knots.Count != n + degree + 1)
         {
-            throw new ArgumentException($"PathSegment.Nurbs: the knot vector must have controlPoints + degree + 1 = {n + degree + 1} values; it has {knots.Count}.", nameof(knots));
+            throw ParameterRange.Invalid(nameof(knots), $"PathSegment.Nurbs: the knot vector must have controlPoints + degree + 1 = {n + degree + 1} values; it has {knots.Count}");
         }
 
         _degree = degree;
@@ -52,12 +52,12 @@ internal sealed class NurbsSegment : PathSegment
             (double x, double y, double w) = points[i];
             if (!(Math.Abs(x) <= MaxCoordinate && Math.Abs(y) <= MaxCoordinate))
             {
-                throw new ArgumentException($"PathSegment.Nurbs: control point {i} ({x}, {y}) must have finite coordinates within ±{MaxCoordinate} mm.", nameof(points));
+                throw ParameterRange.Invalid(nameof(points), $"PathSegment.Nurbs: control point {i} ({x}, {y}) must have finite coordinates within ±{MaxCoordinate} mm");
             }
 
             if (!(w > 0 && double.IsFinite(w)))
             {
-                throw new ArgumentException($"PathSegment.Nurbs: control point {i} has weight {w}; weights must be positive and finite.", nameof(points));
+                throw ParameterRange.Invalid(nameof(points), $"PathSegment.Nurbs: control point {i} has weight {w}; weights must be positive and finite");
             }
 
             (_px[i], _py[i], _w[i]) = (x, y, w);
@@ -69,7 +69,7 @@ internal sealed class NurbsSegment : PathSegment
             double k = knots[i];
             if (!double.IsFinite(k) || (i > 0 && k < _knots[i - 1]))
             {
-                throw new ArgumentException($"PathSegment.Nurbs: knot {i} is {k}; the knot vector must be finite and non-decreasing.", nameof(knots));
+                throw ParameterRange.Invalid(nameof(knots), $"PathSegment.Nurbs: knot {i} is {k}; the knot vector must be finite and non-decreasing");
             }
 
             _knots[i] = k;
@@ -79,7 +79,7 @@ internal sealed class NurbsSegment : PathSegment
         _u1 = _knots[n];
         if (!(_u1 > _u0))
         {
-            throw new ArgumentException($"PathSegment.Nurbs: the curve's knot range [{_u0}, {_u1}] (knots[degree] to knots[controlPoints]) is empty.", nameof(knots));
+            throw ParameterRange.Invalid(nameof(knots), $"PathSegment.Nurbs: the curve's knot range [{_u0}, {_u1}] (knots[degree] to knots[controlPoints]) is empty");
         }
 
         int steps = Math.Min(MaxSamples, StepsPerPoint * n);
@@ -98,7 +98,7 @@ internal sealed class NurbsSegment : PathSegment
         Length = _lengths[^1];
         if (!(Length > 1e-3))
         {
-            throw new ArgumentException("PathSegment.Nurbs: the curve has no length (its control points coincide).", nameof(points));
+            throw ParameterRange.Invalid(nameof(points), "PathSegment.Nurbs: the curve has no length (its control points coincide)");
         }
     }
 

@@ -72,7 +72,7 @@ public abstract class PathSegment
         RequireCoordinate(cy, nameof(cy));
         if (!(radius >= 10 && radius <= 1e7))
         {
-            throw new ArgumentOutOfRangeException(nameof(radius), radius, $"PathSegment.Arc: radius must be between 10 and 10000000 mm; it is {radius}.");
+            throw ParameterRange.OutOfRange(nameof(radius), radius, $"PathSegment.Arc: radius must be between 10 and 10000000 mm; it is {radius}");
         }
 
         RequireAngle(startAngle, nameof(startAngle));
@@ -80,7 +80,7 @@ public abstract class PathSegment
         double sweep = endAngle - startAngle;
         if (!(Math.Abs(sweep) > 1e-9 && Math.Abs(sweep) <= (2 * Math.PI) + 1e-9))
         {
-            throw new ArgumentOutOfRangeException(nameof(endAngle), endAngle, $"PathSegment.Arc: the sweep endAngle − startAngle must be non-zero and at most 2π in size; it is {sweep} rad.");
+            throw ParameterRange.OutOfRange(nameof(endAngle), endAngle, $"PathSegment.Arc: the sweep endAngle − startAngle must be non-zero and at most 2π in size; it is {sweep} rad");
         }
 
         return new ArcSegment(cx, cy, radius, startAngle, sweep);
@@ -110,12 +110,12 @@ public abstract class PathSegment
         double chord = Math.Sqrt((dx * dx) + (dy * dy));
         if (!(chord > 1e-3))
         {
-            throw new ArgumentException($"PathSegment.ArcThrough: start and end are the same point ({x0}, {y0}).", nameof(x1));
+            throw ParameterRange.Invalid(nameof(x1), $"PathSegment.ArcThrough: start and end are the same point ({x0}, {y0})");
         }
 
         if (!(radius >= chord / 2 * (1 - 1e-12)))
         {
-            throw new ArgumentException($"PathSegment.ArcThrough: radius {radius} mm is less than half the distance between the points ({chord / 2:0.###} mm).", nameof(radius));
+            throw ParameterRange.Invalid(nameof(radius), $"PathSegment.ArcThrough: radius {radius} mm is less than half the distance between the points ({chord / 2:0.###} mm)");
         }
 
         double h = Math.Sqrt(Math.Max(0, (radius * radius) - (chord * chord / 4)));
@@ -173,7 +173,7 @@ public abstract class PathSegment
     {
         if (!(Math.Abs(value) <= MaxCoordinate))
         {
-            throw new ArgumentOutOfRangeException(name, value, $"PathSegment: {name} must be a finite number of mm within ±{MaxCoordinate}; it is {value}.");
+            throw ParameterRange.OutOfRange(name, value, $"PathSegment: {name} must be a finite number of mm within ±{MaxCoordinate}; it is {value}");
         }
     }
 
@@ -181,7 +181,7 @@ public abstract class PathSegment
     {
         if (!(Math.Abs(value) <= 100))
         {
-            throw new ArgumentOutOfRangeException(name, value, $"PathSegment.Arc: {name} must be a finite angle within ±100 rad; it is {value}.");
+            throw ParameterRange.OutOfRange(name, value, $"PathSegment.Arc: {name} must be a finite angle within ±100 rad; it is {value}");
         }
     }
 
@@ -200,7 +200,7 @@ public abstract class PathSegment
             double length = Math.Sqrt((dx * dx) + (dy * dy));
             if (!(length > 1e-3))
             {
-                throw new ArgumentException($"PathSegment.Line: start and end are the same point ({x0}, {y0}).", nameof(x1));
+                throw ParameterRange.Invalid(nameof(x1), $"PathSegment.Line: start and end are the same point ({x0}, {y0})");
             }
 
             (_x0, _y0, _ux, _uy, Length) = (x0, y0, dx / length, dy / length, length);
@@ -263,7 +263,7 @@ public abstract class PathSegment
         double n = Math.Ceiling(length / spacing);
         if (n > MaxSamples)
         {
-            throw new ArgumentException($"PathSegment: a segment of {length:0} mm is too long to sample every {spacing} mm (more than {MaxSamples} samples).");
+            throw ParameterRange.Invalid(null, $"PathSegment: a segment of {length:0} mm is too long to sample every {spacing} mm (more than {MaxSamples} samples)");
         }
 
         return Math.Max(1, (int)n);
