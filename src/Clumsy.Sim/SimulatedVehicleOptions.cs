@@ -154,9 +154,13 @@ public sealed record SimulatedVehicleOptions
 
     /// <summary>Lists every parameter that is out of range, one line each; empty when all are valid.</summary>
     /// <returns>The problems found.</returns>
-    public IReadOnlyList<string> Validate()
+    public IReadOnlyList<string> Validate() => [.. Problems().Select(p => p.Problem + ".")];
+
+    /// <summary>Every parameter that is out of range, with its name, value and range; empty when all are valid.</summary>
+    /// <returns>The problems found.</returns>
+    internal IReadOnlyList<ParameterRangeError> Problems()
     {
-        var problems = new List<string>();
+        var problems = new List<ParameterRangeError>();
         Check(problems, Wheelbase, nameof(Wheelbase), 100, 20_000, "mm");
         Check(problems, Width, nameof(Width), 100, 10_000, "mm");
         Check(problems, FrontOverhang, nameof(FrontOverhang), 0, 10_000, "mm");
@@ -201,11 +205,11 @@ public sealed record SimulatedVehicleOptions
         }
     }
 
-    private static void Check(List<string> problems, double value, string name, double min, double max, string unit)
+    private static void Check(List<ParameterRangeError> problems, double value, string name, double min, double max, string unit)
     {
         if (!(value >= min && value <= max))
         {
-            problems.Add(string.Create(CultureInfo.InvariantCulture, $"{name} = {value} is out of range; it must be between {min} and {max} {unit}."));
+            problems.Add(new(name, value, min, max, string.Create(CultureInfo.InvariantCulture, $"{name} = {value} is out of range; it must be between {min} and {max} {unit}")));
         }
     }
 }

@@ -167,23 +167,17 @@ internal sealed class MissionExecutor
         }
         catch (ArgumentException ex)
         {
-            string? param = ex.ParamName;
+            // The parameter checks say which parameter and what is wrong (ParameterRange); any other refusal keeps its own words.
+            ParameterRangeError? error = ParameterRange.TryGet(ex, out ParameterRangeError? e) ? e : null;
+            string? param = error is null ? ex.ParamName : error.Parameter;
             string field = param switch
             {
                 null => prefix?.TrimEnd('.') ?? string.Empty,
                 "timeout" when prefix is not null && prefix.StartsWith("until[", StringComparison.Ordinal) => prefix + "ms",
-                _ => prefix + param.Split(' ')[0],
+                _ => prefix + param,
             };
-            throw new MissionException(_mission.Source, where.WithField(field.Length == 0 ? null : field), CleanMessage(ex), ex);
+            throw new MissionException(_mission.Source, where.WithField(field.Length == 0 ? null : field), error?.Problem ?? ex.Message.TrimEnd('.'), ex);
         }
-    }
-
-    /// <summary>An argument exception's message without the "(Parameter 'x')" and "Actual value was" tails.</summary>
-    private static string CleanMessage(ArgumentException ex)
-    {
-        string m = ex.Message;
-        int at = m.IndexOf(" (Parameter '", StringComparison.Ordinal);
-        return (at >= 0 ? m[..at] : m).TrimEnd('.', ' ');
     }
 
     /// <summary>Runs one action on the queue's thread.</summary>

@@ -349,19 +349,17 @@ internal static class MissionLoader
         }
 
         // The vehicle's own checks, reported against the field they concern.
-        IReadOnlyList<string> problems = o.Validate();
-        if (problems.Count > 0)
+        if (o.Problems() is [ParameterRangeError problem, ..])
         {
-            string problem = problems[0];
-            string property = problem.Split(' ', 2)[0];
-            string field = property switch
+            string field = problem.Parameter switch
             {
                 nameof(SimulatedVehicleOptions.StartX) => "start.x",
                 nameof(SimulatedVehicleOptions.StartY) => "start.y",
                 nameof(SimulatedVehicleOptions.StartHeading) => "start.heading",
-                _ => "vehicle." + (s_vehicleFields.FirstOrDefault(f => f.Property == property).Key ?? property),
+                string property => "vehicle." + (s_vehicleFields.FirstOrDefault(f => f.Property == property).Key ?? property),
+                null => "vehicle",
             };
-            throw new MissionException(file, MissionLocation.File.WithField(field), problem.TrimEnd('.'));
+            throw new MissionException(file, MissionLocation.File.WithField(field), problem.Problem);
         }
 
         return o;
@@ -559,9 +557,9 @@ internal static class MissionLoader
         {
             path = new AgvPath(segments);
         }
-        catch (ArgumentException ex)
+        catch (ArgumentException ex) when (ParameterRange.TryGet(ex, out ParameterRangeError? error))
         {
-            throw r.FieldError("segments", SegmentMessage(ex));
+            throw r.Error(r.Where.Child("segments"), error.Problem, ex);
         }
 
         return new PathAction(
@@ -633,18 +631,10 @@ internal static class MissionLoader
                     return PathSegment.Nurbs((int)r.Number("degree", 1, 3, "(degree)"), control, knots);
             }
         }
-        catch (ArgumentException ex)
+        catch (ArgumentException ex) when (ParameterRange.TryGet(ex, out ParameterRangeError? error))
         {
-            throw new MissionException(file, where, SegmentMessage(ex), ex);
+            throw new MissionException(file, where, error.Problem, ex);
         }
-    }
-
-    /// <summary>A path or segment error's message without the "(Parameter 'x')" tail.</summary>
-    private static string SegmentMessage(ArgumentException ex)
-    {
-        string m = ex.Message;
-        int at = m.IndexOf(" (Parameter '", StringComparison.Ordinal);
-        return (at >= 0 ? m[..at] : m).TrimEnd('.', ' ');
     }
 
     private static WaitClearAction ReadWaitClear(JsonObjectReader r, int index, string? name, IReadOnlyList<ConditionSpec> until)
