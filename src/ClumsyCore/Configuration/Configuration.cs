@@ -33,12 +33,6 @@ public sealed class Configuration
     /// <summary>The manifest resource name of the embedded defaults.</summary>
     internal const string DefaultResourceName = "ClumsyCore.res.defaultconf.json";
 
-    /// <summary>The largest configuration file (and string) accepted, in bytes: 1 MiB.</summary>
-    internal const int MaxInputBytes = 1024 * 1024;
-
-    /// <summary>The maximum nesting depth accepted in configuration JSON.</summary>
-    internal const int MaxJsonDepth = 16;
-
     internal const int MinDriveTaskInterval = 1;
     internal const int MaxDriveTaskInterval = 1000;
     internal const int MinDriveTaskTimeout = MinDriveTaskInterval + 1;
@@ -54,13 +48,6 @@ public sealed class Configuration
     private const string SpeedRange = "allowed greater than 0 and at most 10000 mm/s";
 
     private static readonly string[] s_knownKeys = [IntervalKey, TimeoutKey, SpeedKey];
-
-    private static readonly JsonDocumentOptions s_jsonOptions = new()
-    {
-        MaxDepth = MaxJsonDepth,
-        AllowTrailingCommas = false,
-        CommentHandling = JsonCommentHandling.Disallow,
-    };
 
     // Field initializers run in textual order: s_default must be loaded before s_conf copies it.
     private static readonly Configuration s_default = LoadDefault();
@@ -215,8 +202,17 @@ public sealed class Configuration
     {
         ArgumentException.ThrowIfNullOrWhiteSpace(path);
 
-        byte[] content = ReadBounded(path, out int length);
-        Configuration parsed = ParseCore(new ReadOnlyMemory<byte>(content, 0, length), s_default, path, path);
+        byte[] content;
+        try
+        {
+            content = StrictJson.ReadFile(path, "a configuration file");
+        }
+        catch (StrictJsonException ex)
+        {
+            throw Refused(path, path, ex);
+        }
+
+        Configuration parsed = ParseCore(content, s_default, path, path);
         s_conf = parsed;
         return parsed;
     }
@@ -234,12 +230,6 @@ public sealed class Configuration
     {
         ArgumentNullException.ThrowIfNull(json);
         ArgumentNullException.ThrowIfNull(sourceName);
-
-        int byteCount = Encoding.UTF8.GetByteCount(json);
-        if (byteCount > MaxInputBytes)
-        {
-            throw new ConfigurationException(null, sourceName, [new(string.Empty, TooLargeMessage(byteCount, "input"))]);
-        }
 
         return ParseCore(Encoding.UTF8.GetBytes(json), s_default, null, sourceName);
     }
@@ -307,78 +297,9 @@ public sealed class Configuration
         }
     }
 
-    private static string TooLargeMessage(long size, string what) =>
-        Invariant($"the {what} is {size} bytes ({size / (1024.0 * 1024.0):0.#} MiB), larger than the limit of {MaxInputBytes} bytes (1 MiB); it was not read.");
-
-    /// <summary>Reads at most <see cref="MaxInputBytes"/> bytes of the file, refusing anything larger without reading it all.</summary>
-    private static byte[] ReadBounded(string path, out int length)
-    {
-        ConfigurationException Refuse(string message, Exception? inner = null) =>
-            new(path, path, [new(string.Empty, message)], inner);
-
-        if (Directory.Exists(path))
-        {
-            throw Refuse("the path is a directory, not a file.");
-        }
-
-        try
-        {
-            using var stream = new FileStream(path, new FileStreamOptions
-            {
-                Mode = FileMode.Open,
-                Access = FileAccess.Read,
-                Share = FileShare.ReadWrite | FileShare.Delete,
-                Options = FileOptions.SequentialScan,
-                BufferSize = 0,
-            });
-
-            long declared = stream.CanSeek ? stream.Length : -1;
-            if (declared > MaxInputBytes)
-            {
-                throw Refuse(TooLargeMessage(declared, "file"));
-            }
-
-            // One byte more than the limit, so that a file that grows (or a device without a length) is caught.
-            var buffer = new byte[(declared >= 0 ? declared : MaxInputBytes) + 1];
-            int total = 0;
-            int read;
-            while (total < buffer.Length && (read = stream.Read(buffer, total, buffer.Length - total)) > 0)
-            {
-                total += read;
-                if (total == buffer.Length && buffer.Length <= MaxInputBytes)
-                {
-                    Array.Resize(ref buffer, Math.Min(buffer.Length * 2, MaxInputBytes + 1));
-                }
-            }
-
-            if (total > MaxInputBytes)
-            {
-                throw Refuse(Invariant($"the file is larger than the limit of {MaxInputBytes} bytes (1 MiB); it was not read entirely."));
-            }
-
-            // Skip a UTF-8 byte order mark.
-            if (total >= 3 && buffer[0] == 0xEF && buffer[1] == 0xBB && buffer[2] == 0xBF)
-            {
-                Buffer.BlockCopy(buffer, 3, buffer, 0, total - 3);
-                total -= 3;
-            }
-
-            length = total;
-            return buffer;
-        }
-        catch (Exception ex) when (ex is FileNotFoundException or DirectoryNotFoundException)
-        {
-            throw Refuse("the file was not found.", ex);
-        }
-        catch (UnauthorizedAccessException ex)
-        {
-            throw Refuse(Directory.Exists(path) ? "the path is a directory, not a file." : "the file cannot be read: access denied.", ex);
-        }
-        catch (IOException ex)
-        {
-            throw Refuse("the file cannot be read: " + ex.Message, ex);
-        }
-    }
+    /// <summary>The strict JSON layer's refusal as a configuration problem of the whole input.</summary>
+    private static ConfigurationException Refused(string? filePath, string sourceName, StrictJsonException ex) =>
+        new(filePath, sourceName, [new(string.Empty, ex.Describe(inlineLocation: true) + ".")], ex.InnerException ?? ex);
 
     /// <summary>Parses, merges over <paramref name="baseline"/> (or requires every key when it is null) and validates.</summary>
     private static Configuration ParseCore(ReadOnlyMemory<byte> utf8, Configuration? baseline, string? filePath, string sourceName)
@@ -386,26 +307,15 @@ public sealed class Configuration
         var problems = new List<ConfigurationProblem>();
         ConfigurationException Refuse(Exception? inner = null) => new(filePath, sourceName, problems, inner);
 
-        // JsonDocument only notices invalid UTF-8 when a string is read, and then throws InvalidOperationException.
-        if (FindInvalidUtf8(utf8.Span) is int bad)
-        {
-            ReadOnlySpan<byte> before = utf8.Span[..bad];
-            int line = before.Count((byte)'\n') + 1;
-            int position = bad - (before.LastIndexOf((byte)'\n') + 1) + 1;
-            problems.Add(new(string.Empty, Invariant(
-                $"the text is not valid UTF-8: byte 0x{utf8.Span[bad]:X2} at line {line}, position {position}.")));
-            throw Refuse();
-        }
-
         JsonDocument document;
         try
         {
-            document = JsonDocument.Parse(utf8, s_jsonOptions);
+            // A configuration has no string values: a string is reported as the wrong type, against its key.
+            document = StrictJson.Parse(utf8, filePath is null ? "input" : "file", $"a JSON object such as {{\"{IntervalKey}\": 20}}", checkStringValues: false);
         }
-        catch (JsonException ex)
+        catch (StrictJsonException ex)
         {
-            problems.Add(new(string.Empty, DescribeJsonError(ex)));
-            throw Refuse(ex);
+            throw Refused(filePath, sourceName, ex);
         }
 
         using (document)
@@ -418,21 +328,7 @@ public sealed class Configuration
                 throw Refuse();
             }
 
-            var counts = new Dictionary<string, int>(StringComparer.Ordinal);
-            try
-            {
-                foreach (JsonProperty property in root.EnumerateObject())
-                {
-                    counts[property.Name] = counts.GetValueOrDefault(property.Name) + 1;
-                }
-            }
-            catch (InvalidOperationException ex)
-            {
-                // Thrown when a key contains an escape that is not valid UTF-16, such as a lone "\uD800".
-                problems.Add(new(string.Empty, "a key cannot be decoded: " + ex.Message));
-                throw Refuse(ex);
-            }
-
+            Dictionary<string, StrictJsonPropertyProblem> keyProblems = StrictJson.CheckProperties(root, s_knownKeys).ToDictionary(p => p.Name, StringComparer.Ordinal);
             int? interval = null;
             int? timeout = null;
             double? speed = null;
@@ -442,24 +338,13 @@ public sealed class Configuration
             foreach (JsonProperty property in root.EnumerateObject())
             {
                 string key = property.Name;
-                bool known = Array.IndexOf(s_knownKeys, key) >= 0;
-
-                if (!known)
+                if (keyProblems.TryGetValue(key, out StrictJsonPropertyProblem? keyProblem))
                 {
                     if (reported.Add(key))
                     {
-                        problems.Add(new(key, DescribeUnknownKey(key)));
-                    }
-
-                    continue;
-                }
-
-                if (counts[key] > 1)
-                {
-                    if (reported.Add(key))
-                    {
-                        problems.Add(new(key, Invariant(
-                            $"the key appears {counts[key]} times; each key may appear only once.")));
+                        problems.Add(new(key, keyProblem.Unknown
+                            ? DescribeUnknownKey(keyProblem)
+                            : Invariant($"the key appears {keyProblem.Count} times; each key may appear only once.")));
                     }
 
                     intervalBad |= key == IntervalKey;
@@ -516,7 +401,7 @@ public sealed class Configuration
             {
                 foreach (string key in s_knownKeys)
                 {
-                    if (!counts.ContainsKey(key))
+                    if (!root.TryGetProperty(key, out _))
                     {
                         problems.Add(new(key, "the key is missing; the embedded defaults must define every key."));
                     }
@@ -544,27 +429,6 @@ public sealed class Configuration
                 timeout ?? baseline!._driveTaskTimeout,
                 speed ?? baseline!._basicSpeed);
         }
-    }
-
-    private static int? FindInvalidUtf8(ReadOnlySpan<byte> utf8)
-    {
-        if (System.Text.Unicode.Utf8.IsValid(utf8))
-        {
-            return null;
-        }
-
-        int offset = 0;
-        while (offset < utf8.Length)
-        {
-            if (Rune.DecodeFromUtf8(utf8[offset..], out _, out int consumed) != System.Buffers.OperationStatus.Done)
-            {
-                return offset;
-            }
-
-            offset += consumed;
-        }
-
-        return null;
     }
 
     private static string? ReadInt(JsonElement value, string range, Func<int, bool> isValid, out int result)
@@ -628,41 +492,10 @@ public sealed class Configuration
         return null;
     }
 
-    private static string DescribeUnknownKey(string key)
+    private static string DescribeUnknownKey(StrictJsonPropertyProblem p)
     {
-        var sb = new StringBuilder();
-        sb.Append(key.Length == 0 ? "unknown key \"\"" : "unknown key")
-          .Append("; the known keys are ")
-          .Append(string.Join(", ", s_knownKeys))
-          .Append(" (names are case-sensitive).");
-
-        string? hint = Array.Find(s_knownKeys, k => string.Equals(k, key, StringComparison.OrdinalIgnoreCase))
-            ?? Array.Find(s_knownKeys, k => string.Equals(k, key.Trim(), StringComparison.OrdinalIgnoreCase));
-        if (hint is not null)
-        {
-            sb.Append(" Did you mean '").Append(hint).Append("'?");
-        }
-
-        return sb.ToString();
-    }
-
-    private static string DescribeJsonError(JsonException ex)
-    {
-        string detail = ex.Message;
-        int at = detail.IndexOf(" LineNumber:", StringComparison.Ordinal);
-        if (at >= 0)
-        {
-            detail = detail[..at];
-        }
-
-        detail = detail.TrimEnd();
-        if (ex.LineNumber is long line && ex.BytePositionInLine is long position)
-        {
-            // JsonException counts from 0; editors count from 1.
-            return Invariant($"malformed JSON at line {line + 1}, position {position + 1}: {detail}");
-        }
-
-        return "malformed JSON: " + detail;
+        string hint = p.Suggestion is null ? string.Empty : $" Did you mean '{p.Suggestion}'?";
+        return $"{(p.Name.Length == 0 ? "unknown key \"\"" : "unknown key")}; the known keys are {string.Join(", ", s_knownKeys)} (names are case-sensitive).{hint}";
     }
 
     private static string DescribeKind(JsonElement value) => value.ValueKind switch
