@@ -157,7 +157,7 @@ public sealed class CliTests(ITestOutputHelper output)
     {
         { "invalid UTF-8", [.. """{ "name": "Stra"""u8, 0xDF, .. """e", "rows": [] }"""u8], "line 1, position 16: the file is not valid UTF-8 (byte 0xDF); save it as UTF-8." },
         { "lone surrogate", """{ "name": "m\uD800", "rows": [] }"""u8.ToArray(), "line 1, position 11: a string contains \\uD800, half of a surrogate pair without its other half" },
-        { "/dev/zero", null, "the file is larger than 1048576 bytes; a mission file may be at most 1048576 bytes (1 MiB)." },
+        { "/dev/zero", null, "the file is larger than the limit of 1048576 bytes (1 MiB); it was not read entirely." },
         { "directory", null, "it is a directory, not a file; give the path of a mission file (JSON)." },
     };
 

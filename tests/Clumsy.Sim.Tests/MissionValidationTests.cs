@@ -179,7 +179,7 @@ public sealed class MissionValidationTests
 
         (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, path);
 
-        Assert.Contains("may be at most 1048576 bytes (1 MiB)", ex.Message, StringComparison.Ordinal);
+        Assert.Contains("larger than the limit of 1048576 bytes (1 MiB); it was not read", ex.Message, StringComparison.Ordinal);
         AssertNothingMoved(runner, outDir, "too large");
     }
 
@@ -263,7 +263,7 @@ public sealed class MissionValidationTests
 
         (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, "/dev/zero");
 
-        Assert.Equal("Mission '/dev/zero': the file is larger than 1048576 bytes; a mission file may be at most 1048576 bytes (1 MiB).", ex.Message);
+        Assert.Equal("Mission '/dev/zero': the file is larger than the limit of 1048576 bytes (1 MiB); it was not read entirely.", ex.Message);
         AssertNothingMoved(runner, outDir, "/dev/zero");
     }
 
@@ -308,7 +308,7 @@ public sealed class MissionValidationTests
         (MissionException ex, MissionRunner runner, string outDir) = RunBad(temp, fifo);
         writer.Join();
 
-        Assert.Contains("the file is larger than 1048576 bytes", ex.Message, StringComparison.Ordinal);
+        Assert.Contains("the file is larger than the limit of 1048576 bytes (1 MiB)", ex.Message, StringComparison.Ordinal);
         Assert.True(written < 4 * MissionLoader.MaxBytes, $"{written} bytes were taken from the FIFO");
         AssertNothingMoved(runner, outDir, "FIFO");
     }

@@ -1,5 +1,6 @@
 using System.Globalization;
 using System.Text.Json;
+using ClumsyCore;
 
 namespace Clumsy.Sim.Missions;
 
@@ -38,20 +39,15 @@ internal sealed class JsonObjectReader
             throw Error(where, $"{what} must be a JSON object; it is {Describe(element)}");
         }
 
-        var seen = new HashSet<string>(StringComparer.Ordinal);
-        foreach (JsonProperty p in element.EnumerateObject())
+        if (StrictJson.CheckProperties(element, known) is [StrictJsonPropertyProblem p, ..])
         {
-            if (!known.Contains(p.Name))
+            string hint = p.Suggestion is null ? string.Empty : $"; did you mean '{p.Suggestion}'?";
+            throw Error(where.Child(p.Name), p switch
             {
-                string? near = Closest(p.Name, known);
-                string hint = near is null ? string.Empty : $"; did you mean '{near}'?";
-                throw Error(where.Child(p.Name), $"unknown field in {what} (known fields: {string.Join(", ", known)}){hint}");
-            }
-
-            if (!seen.Add(p.Name))
-            {
-                throw Error(where.Child(p.Name), $"the field is given twice in {what}");
-            }
+                { Unknown: true } => $"unknown field in {what} (known fields: {string.Join(", ", known)}){hint}",
+                { Count: 2 } => $"the field is given twice in {what}",
+                _ => Invariant($"the field is given {p.Count} times in {what}"),
+            });
         }
     }
 
@@ -260,45 +256,4 @@ internal sealed class JsonObjectReader
     private static string Invariant(FormattableString s) => s.ToString(CultureInfo.InvariantCulture);
 
     private MissionException Missing(string name, string what) => Error(_where.Child(name), $"required field is missing (it must be {what})");
-
-    /// <summary>The known key nearest to <paramref name="name"/> by edit distance (case ignored), if it is near enough to be a typo.</summary>
-    private static string? Closest(string name, IEnumerable<string> known)
-    {
-        string? best = null;
-        int bestDistance = int.MaxValue;
-        foreach (string k in known)
-        {
-            int d = EditDistance(name.ToUpperInvariant(), k.ToUpperInvariant());
-            if (d < bestDistance)
-            {
-                bestDistance = d;
-                best = k;
-            }
-        }
-
-        return bestDistance <= Math.Max(2, name.Length / 3) ? best : null;
-    }
-
-    private static int EditDistance(string a, string b)
-    {
-        int[] row = new int[b.Length + 1];
-        for (int j = 0; j <= b.Length; j++)
-        {
-            row[j] = j;
-        }
-
-        for (int i = 1; i <= a.Length; i++)
-        {
-            int diagonal = row[0];
-            row[0] = i;
-            for (int j = 1; j <= b.Length; j++)
-            {
-                int above = row[j];
-                row[j] = Math.Min(Math.Min(row[j] + 1, row[j - 1] + 1), diagonal + (a[i - 1] == b[j - 1] ? 0 : 1));
-                diagonal = above;
-            }
-        }
-
-        return row[b.Length];
-    }
 }

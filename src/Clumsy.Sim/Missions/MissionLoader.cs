@@ -1,8 +1,6 @@
 using System.Globalization;
 using System.Reflection;
-using System.Text;
 using System.Text.Json;
-using System.Text.Unicode;
 using ClumsyCore;
 
 namespace Clumsy.Sim.Missions;
@@ -19,10 +17,10 @@ namespace Clumsy.Sim.Missions;
 internal static class MissionLoader
 {
     /// <summary>The largest mission file accepted, bytes.</summary>
-    public const int MaxBytes = 1024 * 1024;
+    public const int MaxBytes = StrictJson.MaxBytes;
 
     /// <summary>The deepest nesting of objects and arrays accepted (the format itself needs 6).</summary>
-    public const int MaxDepth = 16;
+    public const int MaxDepth = StrictJson.MaxDepth;
 
     /// <summary>
     /// The largest absolute coordinate accepted, mm (1000 km): for line ends and obstacle centres, and
@@ -110,40 +108,17 @@ internal static class MissionLoader
     public static Mission LoadFile(string path)
     {
         ArgumentException.ThrowIfNullOrWhiteSpace(path);
-        return Parse(path, ReadBounded(path));
-    }
-
-    /// <summary>
-    /// Reads the file, but never more than <see cref="MaxBytes"/> + 1 bytes: its length is not trusted,
-    /// since a device (<c>/dev/zero</c>), a FIFO or a file still being written has none or another.
-    /// </summary>
-    private static byte[] ReadBounded(string path)
-    {
-        if (Directory.Exists(path))
-        {
-            throw new MissionException(path, MissionLocation.File, "it is a directory, not a file; give the path of a mission file (JSON)");
-        }
-
+        byte[] bytes;
         try
         {
-            using var stream = new FileStream(path, new FileStreamOptions { Mode = FileMode.Open, Access = FileAccess.Read, Share = FileShare.ReadWrite | FileShare.Delete, BufferSize = 0 });
-            byte[] buffer = new byte[MaxBytes + 1];
-            int length = stream.ReadAtLeast(buffer, buffer.Length, throwOnEndOfStream: false);
-            if (length > MaxBytes)
-            {
-                throw TooLarge(path, Invariant($"larger than {MaxBytes}"));
-            }
+            bytes = StrictJson.ReadFile(path, "a mission file");
+        }
+        catch (StrictJsonException ex)
+        {
+            throw Refused(path, ex);
+        }
 
-            return buffer[..length];
-        }
-        catch (Exception ex) when (ex is FileNotFoundException or DirectoryNotFoundException)
-        {
-            throw new MissionException(path, MissionLocation.File, "the file does not exist", ex);
-        }
-        catch (Exception ex) when (ex is IOException or UnauthorizedAccessException)
-        {
-            throw new MissionException(path, MissionLocation.File, $"the file cannot be read ({ex.Message})", ex);
-        }
+        return Parse(path, bytes);
     }
 
     /// <summary>Reads the embedded default mission.</summary>
@@ -166,138 +141,27 @@ internal static class MissionLoader
     /// <param name="bytes">The content (UTF-8; a byte order mark is allowed).</param>
     /// <returns>The mission.</returns>
     /// <exception cref="MissionException">The content is too large or wrong.</exception>
-    public static Mission Parse(string file, ReadOnlySpan<byte> bytes)
+    public static Mission Parse(string file, ReadOnlyMemory<byte> bytes)
     {
-        if (bytes.Length > MaxBytes)
-        {
-            throw TooLarge(file, Invariant($"{bytes.Length}"));
-        }
-
-        // The byte order mark EF BB BF. (Not "\xEF\xBB\xBF"u8: a C# string's \x escapes are UTF-16 characters, that literal is 6 bytes.)
-        if (bytes.StartsWith(Utf8Bom))
-        {
-            bytes = bytes[3..];
-        }
-
-        CheckUtf8(file, bytes);
-        CheckSyntaxAndDepth(file, bytes);
-        using JsonDocument doc = JsonDocument.Parse(bytes.ToArray(), new JsonDocumentOptions { MaxDepth = MaxDepth + 1 });
-        return ReadMission(file, doc.RootElement);
-    }
-
-    /// <summary>The UTF-8 byte order mark, skipped at the start of a file.</summary>
-    private static ReadOnlySpan<byte> Utf8Bom => [0xEF, 0xBB, 0xBF];
-
-    /// <summary>The file is too large: it is <paramref name="size"/> bytes ("2000000", "larger than 1048576").</summary>
-    private static MissionException TooLarge(string file, string size) =>
-        new(file, MissionLocation.File, Invariant($"the file is {size} bytes; a mission file may be at most {MaxBytes} bytes (1 MiB)"));
-
-    /// <summary>Bytes that are not UTF-8 (a file saved as Latin-1, say), with line and position of the first.</summary>
-    private static void CheckUtf8(string file, ReadOnlySpan<byte> bytes)
-    {
-        if (Utf8.IsValid(bytes))
-        {
-            return;
-        }
-
-        // Decoding stops at the first invalid byte; one char per byte is always room enough.
-        _ = Utf8.ToUtf16(bytes, new char[bytes.Length], out int valid, out _, replaceInvalidSequences: false);
-        throw new MissionException(file, At(bytes, valid), Invariant($"the file is not valid UTF-8 (byte 0x{bytes[valid]:X2}); save it as UTF-8"));
-    }
-
-    /// <summary>
-    /// One pass of the reader: malformed JSON, too deep nesting, and strings (values and keys) with a
-    /// <c>\u</c> escape of half a surrogate pair, which cannot be read as text; with line and position.
-    /// </summary>
-    private static void CheckSyntaxAndDepth(string file, ReadOnlySpan<byte> bytes)
-    {
-        if (bytes.Trim(" \t\r\n"u8).IsEmpty)
-        {
-            throw new MissionException(file, MissionLocation.File, "the file is empty; a mission is a JSON object with at least 'name' and 'rows'");
-        }
-
-        var reader = new Utf8JsonReader(bytes, new JsonReaderOptions { MaxDepth = 1024, CommentHandling = JsonCommentHandling.Disallow, AllowTrailingCommas = false });
+        JsonDocument doc;
         try
         {
-            while (reader.Read())
-            {
-                if (reader.TokenType is JsonTokenType.StartObject or JsonTokenType.StartArray && reader.CurrentDepth >= MaxDepth)
-                {
-                    throw new MissionException(file, At(bytes, reader.TokenStartIndex), Invariant($"objects and arrays are nested deeper than {MaxDepth} levels"));
-                }
-
-                if (reader.TokenType is JsonTokenType.String or JsonTokenType.PropertyName && reader.ValueIsEscaped && LoneSurrogate(reader.ValueSpan) is string escape)
-                {
-                    throw new MissionException(
-                        file,
-                        At(bytes, reader.TokenStartIndex),
-                        $"a string contains {escape}, half of a surrogate pair without its other half (a \\uD800-\\uDBFF escape must be followed by a \\uDC00-\\uDFFF one)");
-                }
-            }
+            doc = StrictJson.Parse(bytes, "file", "a JSON object with at least 'name' and 'rows'");
         }
-        catch (JsonException ex)
+        catch (StrictJsonException ex)
         {
-            throw new MissionException(
-                file,
-                new MissionLocation(Line: (ex.LineNumber ?? 0) + 1, Position: (ex.BytePositionInLine ?? 0) + 1),
-                $"malformed JSON ({StripLocation(ex.Message)})",
-                ex);
+            throw Refused(file, ex);
         }
-    }
 
-    /// <summary>The JSON reader's message without its own (0-based) location, which the exception gives 1-based.</summary>
-    private static string StripLocation(string message)
-    {
-        int at = message.IndexOf(" LineNumber:", StringComparison.Ordinal);
-        return (at > 0 ? message[..at] : message).TrimEnd(' ', '.', '|');
-    }
-
-    /// <summary>The line and position (1-based) of byte <paramref name="index"/>.</summary>
-    private static MissionLocation At(ReadOnlySpan<byte> bytes, long index)
-    {
-        ReadOnlySpan<byte> before = bytes[..(int)index];
-        int lastNewline = before.LastIndexOf((byte)'\n');
-        long line = before.Count((byte)'\n') + 1;
-        return new MissionLocation(Line: line, Position: index - lastNewline);
-    }
-
-    /// <summary>The first <c>\uXXXX</c> escape in a string's raw (escaped) text that is half a surrogate pair without its other half, or null.</summary>
-    private static string? LoneSurrogate(ReadOnlySpan<byte> raw)
-    {
-        for (int i = 0; i < raw.Length - 1; i++)
+        using (doc)
         {
-            if (raw[i] != (byte)'\\')
-            {
-                continue;
-            }
-
-            if (raw[i + 1] != (byte)'u')
-            {
-                i++; // \\, \", \n, …: the escaped character does not start another escape
-                continue;
-            }
-
-            char unit = Escaped(raw, i);
-            if (!char.IsSurrogate(unit))
-            {
-                i += 5;
-            }
-            else if (char.IsHighSurrogate(unit) && i + 12 <= raw.Length && raw[i + 6] == (byte)'\\' && raw[i + 7] == (byte)'u' && char.IsLowSurrogate(Escaped(raw, i + 6)))
-            {
-                i += 11; // a whole pair
-            }
-            else
-            {
-                return Encoding.ASCII.GetString(raw.Slice(i, 6));
-            }
+            return ReadMission(file, doc.RootElement);
         }
-
-        return null;
     }
 
-    /// <summary>The UTF-16 unit of the <c>\uXXXX</c> escape at <paramref name="at"/> (the reader has checked that four hex digits follow).</summary>
-    private static char Escaped(ReadOnlySpan<byte> raw, int at) =>
-        (char)int.Parse(raw.Slice(at + 2, 4), NumberStyles.AllowHexSpecifier, CultureInfo.InvariantCulture);
+    /// <summary>The strict JSON layer's refusal as a mission error, at its line and position.</summary>
+    private static MissionException Refused(string file, StrictJsonException ex) =>
+        new(file, new MissionLocation(Line: ex.Line, Position: ex.Position), ex.Describe(inlineLocation: false), ex.InnerException ?? ex);
 
     private static Mission ReadMission(string file, JsonElement root)
     {
