@@ -24,10 +24,7 @@ public sealed class TimeoutCheck : MovementDefinition
     public IEnumerable<bool> Get()
     {
         RequireFinite(timeout, nameof(timeout), "ms");
-        if (!(timeout >= 1 && timeout <= 86_400_000))
-        {
-            throw ParameterRange.OutOfRange(nameof(timeout), timeout, "TimeoutCheck.timeout must be between 1 and 86400000 ms", 1, 86400000);
-        }
+        ParameterRange.Require(timeout, nameof(timeout), 1, 86400000, "TimeoutCheck.timeout must be between 1 and 86400000 ms");
 
         PilotBase pilot = ResolvePilot();
         return Bind(pilot, Poll(pilot.Clock, (long)(timeout * DriveClock.NanosecondsPerMillisecond)));

@@ -33,10 +33,7 @@ public sealed class ObstacleCloseCheck : MovementDefinition
             throw ParameterRange.OutOfRange(nameof(distThres), distThres, $"ObstacleCloseCheck.distThres must be positive (mm); it is {distThres}");
         }
 
-        if (!(staleAfter >= 1 && staleAfter <= 60000))
-        {
-            throw ParameterRange.OutOfRange(nameof(staleAfter), staleAfter, "ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms", 1, 60000);
-        }
+        ParameterRange.Require(staleAfter, nameof(staleAfter), 1, 60000, "ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms");
 
         PilotBase pilot = ResolvePilot();
         return Bind(pilot, Poll(pilot));

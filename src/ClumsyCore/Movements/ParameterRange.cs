@@ -45,6 +45,21 @@ internal static class ParameterRange
         }
     }
 
+    /// <summary>Throws when <paramref name="value"/> is not within [<paramref name="min"/>, <paramref name="max"/>] (NaN included), in the caller's words.</summary>
+    /// <param name="value">The value.</param>
+    /// <param name="name">The parameter's name (<see cref="ArgumentException.ParamName"/>).</param>
+    /// <param name="min">The least value allowed.</param>
+    /// <param name="max">The largest value allowed.</param>
+    /// <param name="problem">The message, as a sentence without its final full stop.</param>
+    /// <exception cref="ArgumentOutOfRangeException">The value is out of range.</exception>
+    public static void Require(double value, string name, double min, double max, string problem)
+    {
+        if (!(value >= min && value <= max))
+        {
+            throw OutOfRange(name, value, problem, min, max);
+        }
+    }
+
     /// <summary>The exception for a value out of range.</summary>
     /// <param name="name">The parameter's name (<see cref="ArgumentException.ParamName"/>).</param>
     /// <param name="value">The value.</param>

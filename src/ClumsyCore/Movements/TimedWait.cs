@@ -13,10 +13,7 @@ public sealed class TimedWait : MovementDefinition
     public IEnumerable<bool> Get()
     {
         RequireFinite(duration, nameof(duration), "ms");
-        if (duration < 0 || duration > 86_400_000)
-        {
-            throw ParameterRange.OutOfRange(nameof(duration), duration, "TimedWait.duration must be between 0 and 86400000 ms", 0, 86400000);
-        }
+        ParameterRange.Require(duration, nameof(duration), 0, 86400000, "TimedWait.duration must be between 0 and 86400000 ms");
 
         PilotBase pilot = ResolvePilot();
         return Bind(pilot, Run(pilot, (long)(duration * DriveClock.NanosecondsPerMillisecond)));
@@ -62,20 +59,9 @@ public sealed class SteerTo : MovementDefinition
     public IEnumerable<bool> Get()
     {
         RequireFinite(angle, nameof(angle), "rad");
-        if (Math.Abs(angle) > Math.PI / 2)
-        {
-            throw ParameterRange.OutOfRange(nameof(angle), angle, "SteerTo.angle must be within ±π/2 rad", -Math.PI / 2, Math.PI / 2);
-        }
-
-        if (!(tolerance >= 0.0001 && tolerance <= 0.5))
-        {
-            throw ParameterRange.OutOfRange(nameof(tolerance), tolerance, "SteerTo.tolerance must be between 0.0001 and 0.5 rad", 0.0001, 0.5);
-        }
-
-        if (!(timeout >= 1 && timeout <= 600_000))
-        {
-            throw ParameterRange.OutOfRange(nameof(timeout), timeout, "SteerTo.timeout must be between 1 and 600000 ms", 1, 600000);
-        }
+        ParameterRange.Require(angle, nameof(angle), -Math.PI / 2, Math.PI / 2, "SteerTo.angle must be within ±π/2 rad");
+        ParameterRange.Require(tolerance, nameof(tolerance), 0.0001, 0.5, "SteerTo.tolerance must be between 0.0001 and 0.5 rad");
+        ParameterRange.Require(timeout, nameof(timeout), 1, 600000, "SteerTo.timeout must be between 1 and 600000 ms");
 
         PilotBase pilot = ResolvePilot();
         return Bind(pilot, Run(pilot));

@@ -31,20 +31,9 @@ public sealed class WaitForClearance : MovementDefinition
             throw ParameterRange.OutOfRange(nameof(distClear), distClear, "WaitForClearance.distClear must be positive (mm)");
         }
 
-        if (!(holdTime >= 0 && holdTime <= 600_000))
-        {
-            throw ParameterRange.OutOfRange(nameof(holdTime), holdTime, "WaitForClearance.holdTime must be between 0 and 600000 ms", 0, 600000);
-        }
-
-        if (!(staleAfter >= 1 && staleAfter <= 60_000))
-        {
-            throw ParameterRange.OutOfRange(nameof(staleAfter), staleAfter, "WaitForClearance.staleAfter must be between 1 and 60000 ms", 1, 60000);
-        }
-
-        if (!(timeout >= 0 && timeout <= 86_400_000))
-        {
-            throw ParameterRange.OutOfRange(nameof(timeout), timeout, "WaitForClearance.timeout must be between 0 and 86400000 ms (0: no timeout)", 0, 86400000);
-        }
+        ParameterRange.Require(holdTime, nameof(holdTime), 0, 600000, "WaitForClearance.holdTime must be between 0 and 600000 ms");
+        ParameterRange.Require(staleAfter, nameof(staleAfter), 1, 60000, "WaitForClearance.staleAfter must be between 1 and 60000 ms");
+        ParameterRange.Require(timeout, nameof(timeout), 0, 86400000, "WaitForClearance.timeout must be between 0 and 86400000 ms (0: no timeout)");
 
         PilotBase pilot = ResolvePilot();
         return Bind(pilot, Run(pilot));
