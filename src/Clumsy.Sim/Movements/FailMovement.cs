@@ -26,7 +26,7 @@ internal sealed class FailMovement : MovementDefinition
     {
         if (string.IsNullOrWhiteSpace(message))
         {
-            throw new ArgumentException("FailMovement.message must not be empty.", nameof(message));
+            throw ParameterRange.Invalid(nameof(message), "FailMovement.message must not be empty");
         }
 
         TestMovementChecks.Speed(speed, nameof(speed));

@@ -11,7 +11,7 @@ internal static class TestMovementChecks
     {
         if (!(Math.Abs(value) <= SteeringLineFollowing.MaxBaseSpeed))
         {
-            throw new ArgumentOutOfRangeException(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be a finite speed within ±{SteeringLineFollowing.MaxBaseSpeed} mm/s; it is {value}."));
+            throw ParameterRange.OutOfRange(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be a finite speed within ±{SteeringLineFollowing.MaxBaseSpeed} mm/s; it is {value}"));
         }
     }
 
@@ -20,7 +20,7 @@ internal static class TestMovementChecks
     {
         if (!(value >= min && value <= max))
         {
-            throw new ArgumentOutOfRangeException(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be between {min} and {max} ms; it is {value}."));
+            throw ParameterRange.OutOfRange(name, value, string.Create(CultureInfo.InvariantCulture, $"{name} must be between {min} and {max} ms; it is {value}"), min, max);
         }
     }
 }

@@ -30,13 +30,10 @@ public sealed class ObstacleCloseCheck : MovementDefinition
         RequireFinite(distThres, nameof(distThres), "mm");
         if (distThres <= 0)
         {
-            throw new ArgumentOutOfRangeException(nameof(distThres), distThres, $"ObstacleCloseCheck.distThres must be positive (mm); it is {distThres}.");
+            throw ParameterRange.OutOfRange(nameof(distThres), distThres, $"ObstacleCloseCheck.distThres must be positive (mm); it is {distThres}");
         }
 
-        if (!(staleAfter >= 1 && staleAfter <= 60000))
-        {
-            throw new ArgumentOutOfRangeException(nameof(staleAfter), staleAfter, "ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms.");
-        }
+        ParameterRange.Require(staleAfter, nameof(staleAfter), 1, 60000, "ObstacleCloseCheck.staleAfter must be between 1 and 60000 ms");
 
         PilotBase pilot = ResolvePilot();
         return Bind(pilot, Poll(pilot));
