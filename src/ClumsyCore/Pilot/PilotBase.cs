@@ -291,6 +291,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     {
         ArgumentNullException.ThrowIfNull(writer);
         ObjectDisposedException.ThrowIf(_disposed, this);
+        _watchdog.Start(); // first: no writer is registered that no watchdog watches
         lock (GateLock)
         {
             if (_writers.Contains(writer))
@@ -303,7 +304,6 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
 
         // A plain DObject is memory only until an output is attached: zeroed on the stopping thread.
         _lanes.Add(writer, inline: writer is DObject { Output: null });
-        _watchdog.Start(); // from the first writer on there is something to watch
         _watchdog.Wake();
     }
 
@@ -491,6 +491,7 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
     void IDriveTaskListener.OnStarting(DriveTask task)
     {
         ObjectDisposedException.ThrowIf(_disposed, this);
+        _watchdog.Start(); // first: if it cannot start, the pilot has not taken the task
         TimeSpan timeout = Timeout; // read once: the task is watched with the timeout in force now
         if (task.Interval >= timeout)
         {
@@ -512,7 +513,6 @@ public abstract class PilotBase : IDriveTaskListener, IDisposable
             _writesBlocked = false;
         }
 
-        _watchdog.Start();
         _watchdog.Wake();
     }
 

@@ -7,8 +7,9 @@ namespace ClumsyCore;
 /// </summary>
 /// <remarks>
 /// <para>Started by <see cref="Start"/> — the pilot calls it when there is first something to watch (a
-/// writer registered, a task starting), not from its base constructor, so the thread never sees a
-/// pilot whose derived constructor has not run. <see cref="Start"/> and <see cref="Wake"/> may be
+/// writer registered, a task starting), not from its base constructor: a pilot with nothing to
+/// watch has no watchdog thread. (A derived constructor that adds a drive starts it then, before the
+/// rest of that constructor runs; the watchdog reads only the writers and the pilot's own state.) <see cref="Start"/> and <see cref="Wake"/> may be
 /// called from any thread, any number of times; <see cref="Stop"/> ends the thread for good and waits
 /// for it (unless called on it).</para>
 /// <para>It asks for a priority above the loops' (<see cref="ThreadTuning.ApplyWatchdog"/>), so a

@@ -326,6 +326,8 @@ internal sealed class ZeroingLanes : IDisposable
 
         private void Main()
         {
+            // The watchdog's priority: a zeroing must not wait behind a SCHED_FIFO loop spinning in MoveNext().
+            ThreadTuning.ApplyWatchdog();
             while (true)
             {
                 lock (_gate)

@@ -6,8 +6,8 @@ namespace ClumsyCore;
 /// to each deadline the work returns, replans when woken, and ends when the work has finished.
 /// </summary>
 /// <remarks>
-/// <see cref="Add"/> once, from any thread; <see cref="Wake"/> and <see cref="Join"/> from any
-/// thread but the executor's. On a <see cref="VirtualClock"/> the thread takes part in the clock from
+/// <see cref="Add"/> once, from any thread; <see cref="Wake"/> from any thread (the executor's own
+/// included: a stop decided by its own work); <see cref="Join"/> from any thread but the executor's. On a <see cref="VirtualClock"/> the thread takes part in the clock from
 /// <see cref="Add"/> on, so the clock cannot pass the work's first deadline before the thread runs.
 /// </remarks>
 internal sealed class DedicatedExecutor : WorkExecutor
@@ -64,10 +64,10 @@ internal sealed class DedicatedExecutor : WorkExecutor
 
         _work = work;
         _participant = _clock.AddParticipant(_name);
-        var thread = new Thread(Main, StackSize) { IsBackground = true, Name = _name };
-        Volatile.Write(ref _thread, thread);
         try
         {
+            var thread = new Thread(Main, StackSize) { IsBackground = true, Name = _name };
+            Volatile.Write(ref _thread, thread);
             thread.Start();
         }
         catch

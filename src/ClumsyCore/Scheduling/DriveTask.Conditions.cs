@@ -53,37 +53,52 @@ public sealed partial class DriveTask
         bool ended = false;
         ConditionWork? started = null;
         int assigned = 0;
-        lock (_lock)
+        try
         {
-            if (_hot.State != (int)DriveTaskState.Running)
-            {
-                ended = true;
-            }
-            else if (id is int wanted && _conditions.Exists(c => c.Id == wanted))
-            {
-                refusal = new ArgumentException($"DriveTask '{Name}' already has a condition with id {wanted}.", nameof(id));
-            }
-            else
-            {
-                assigned = id ?? _nextConditionId;
-                _nextConditionId = Math.Max(_nextConditionId, assigned + 1);
-                _conditions.Add(new ConditionEntry(assigned, enumerator));
-                if (Volatile.Read(ref _conditionWatch) == long.MaxValue)
-                {
-                    Volatile.Write(ref _conditionWatch, _hot.Clock.Timestamp); // watched from now: its first poll must complete within the timeout
-                }
+            AddUnderLock();
+        }
+        catch
+        {
+            enumerator.Dispose(); // the condition could not be added: nothing else will dispose it
+            throw;
+        }
 
-                if (_pollBuffer.Length < _conditions.Count)
+        void AddUnderLock()
+        {
+            lock (_lock)
+            {
+                if (_hot.State != (int)DriveTaskState.Running)
                 {
-                    Array.Resize(ref _pollBuffer, _conditions.Count * 2);
+                    ended = true;
                 }
-
-                if (_conditionWork is null)
+                else if (id is int wanted && _conditions.Exists(c => c.Id == wanted))
                 {
-                    // The task cannot end before this work has wound up.
-                    _pendingWorkers++;
-                    started = new ConditionWork(this, NewExecutor(Name + ".conditions"));
-                    Volatile.Write(ref _conditionWork, started);
+                    refusal = new ArgumentException($"DriveTask '{Name}' already has a condition with id {wanted}.", nameof(id));
+                }
+                else
+                {
+                    // Made first: if it cannot be made, nothing has changed.
+                    ConditionWork? fresh = _conditionWork is null ? new ConditionWork(this, NewExecutor(Name + ".conditions")) : null;
+                    assigned = id ?? _nextConditionId;
+                    _nextConditionId = Math.Max(_nextConditionId, assigned + 1);
+                    _conditions.Add(new ConditionEntry(assigned, enumerator));
+                    if (Volatile.Read(ref _conditionWatch) == long.MaxValue)
+                    {
+                        Volatile.Write(ref _conditionWatch, _hot.Clock.Timestamp); // watched from now: its first poll must complete within the timeout
+                    }
+
+                    if (_pollBuffer.Length < _conditions.Count)
+                    {
+                        Array.Resize(ref _pollBuffer, _conditions.Count * 2);
+                    }
+
+                    if (fresh is not null)
+                    {
+                        // The task cannot end before this work has wound up.
+                        _pendingWorkers++;
+                        started = fresh;
+                        Volatile.Write(ref _conditionWork, fresh);
+                    }
                 }
             }
         }

@@ -23,7 +23,8 @@ namespace ClumsyCore;
 /// after that.</para>
 /// <para><b>Threads.</b> The movement runs on a dedicated loop thread; conditions run on a second
 /// dedicated thread, so a slow condition cannot delay the movement's ticks and conditions keep
-/// being polled while the movement is blocked. Every public member may be called from any thread;
+/// being polled while the movement is blocked. With <see cref="DriveTaskOptions.Scheduler"/> both run
+/// on one shared worker instead, with the same semantics (docs/ARCHITECTURE.md, "The executor contract"). Every public member may be called from any thread;
 /// <see cref="Wait()"/> from the task's own threads throws rather than deadlocking.
 /// <see cref="Statistics"/> can be read at any time, during and after the run.</para>
 /// <para><b>Clock.</b> The task runs on its pilot's clock (or <see cref="DriveTaskOptions.Clock"/>,
@@ -857,14 +858,25 @@ public sealed partial class DriveTask
 
             _woundUp = true;
             DriveTask t = Task;
-            Host.Running = t;
+
+            // On the executor's thread, as always but when its executor could not start (Abort on the caller's).
+            bool own = Host.IsCurrentThread;
+            if (own)
+            {
+                Host.Running = t;
+            }
+
             try
             {
                 DisposeIterators();
             }
             finally
             {
-                Host.Running = null;
+                if (own)
+                {
+                    Host.Running = null;
+                }
+
                 t.WorkerDone();
             }
 

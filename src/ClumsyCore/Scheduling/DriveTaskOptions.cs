@@ -42,7 +42,7 @@ public sealed class DriveTaskOptions
     /// ticks, at most 2.5 % of the interval and 2 ms), so that ticks start within a few microseconds
     /// of their deadline on a quiet host and a noisy one alike. The default spins of all running
     /// tasks together may cost at most 10 % of one core: a task started when that budget is used up
-    /// does not spin (<see cref="DriveTask.Spin"/> tells what a task got). <see cref="TimeSpan.Zero"/> never
+    /// starts without a spin and takes share only as it comes free (<see cref="DriveTask.Spin"/> tells what a task got). <see cref="TimeSpan.Zero"/> never
     /// spins (the lowest CPU; ticks then start as late as the operating system wakes the thread,
     /// typically 50–300 µs on a virtual machine). Ignored on a virtual clock and on a shared
     /// scheduler (whose workers never spin). Range: 0 to half the interval. This is the Linux

@@ -73,8 +73,10 @@ internal abstract class DriveWork
     public abstract long Replan();
 
     /// <summary>
-    /// The executor failed around the work (not in it: its wait threw, say): stop the task as
-    /// faulted with <paramref name="error"/> and wind the work up, unless it already has.
+    /// The executor failed around the work (not in it: its wait threw, or its thread could not be
+    /// started): stop the task as faulted with <paramref name="error"/> and wind the work up, unless it
+    /// already has. Called by a dedicated executor, and by the task when an executor cannot start; a
+    /// shared worker whose own loop throws is a failure of the process, not of one task.
     /// </summary>
     /// <param name="error">What failed.</param>
     public abstract void Abort(Exception error);

@@ -10,9 +10,9 @@ namespace ClumsyCore;
 /// first advice; then a <see cref="SpinAdvisor"/> follows the wake-up overshoot this loop observes,
 /// at most 2.5 % of the interval and 2 ms.</para>
 /// <para><b>The budget.</b> The default spins of all running loops together may cost at most
-/// <see cref="BudgetPpm"/> (10 % of one core): a loop started when it is used up does not spin, an
-/// advice to spin longer takes only what is left, and an advice to spin less, or the loop's end,
-/// gives share back at once. A few loops spin; a thousand do not each burn a core.</para>
+/// <see cref="BudgetPpm"/> (10 % of one core): a loop started when it is used up starts without a
+/// spin (its first advice then takes what has come free), an advice to spin longer takes only what
+/// is left, and an advice to spin less, or the loop's end, gives share back at once. A few loops spin; a thousand do not each burn a core.</para>
 /// <para>Threads: <see cref="Observe"/> and <see cref="Apply"/> from the loop's thread only; <see cref="Ns"/> from any.</para>
 /// </remarks>
 internal sealed class LoopSpin

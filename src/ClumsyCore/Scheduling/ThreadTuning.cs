@@ -64,12 +64,23 @@ internal static class ThreadTuning
             LinuxNative.TrySetMinimalTimerSlack();
             if (asked == DriveThreadPriority.RealTime && TakeFifoPlace())
             {
-                if (LinuxNative.TrySetThreadFifo(LoopFifoPriority))
+                bool fifo = false;
+                try
+                {
+                    fifo = LinuxNative.TrySetThreadFifo(LoopFifoPriority);
+                }
+                finally
+                {
+                    if (!fifo)
+                    {
+                        Interlocked.Decrement(ref s_fifoLoops); // refused, or the call failed: the place goes back
+                    }
+                }
+
+                if (fifo)
                 {
                     return GrantedPriority.RealTime;
                 }
-
-                Interlocked.Decrement(ref s_fifoLoops);
             }
 
             if (asked != DriveThreadPriority.Normal)
