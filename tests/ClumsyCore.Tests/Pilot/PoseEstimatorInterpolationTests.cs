@@ -81,6 +81,19 @@ public sealed class PoseEstimatorInterpolationTests
     }
 
     [Fact]
+    public void AFixOlderThanAHistoryNotYetFull_IsHeldAgainstTheOldestSample_NotAnEmptySlot()
+    {
+        var e = new PoseEstimator(gain: 1, capacity: 8);
+        e.AddOdometry(new Pose(100, 0, 0, 100 * Ms));
+        e.AddOdometry(new Pose(110, 0, 0, 110 * Ms));
+        e.AddOdometry(new Pose(120, 0, 0, 120 * Ms)); // 3 of 8 slots used
+
+        Assert.True(e.AddFix(new Pose(150, 0, 0, 50 * Ms))); // before the history: against the sample at 100 ms
+
+        Assert.Equal(170, e.Correct(new Pose(120, 0, 0, 120 * Ms)).X, 9);
+    }
+
+    [Fact]
     public void ANonFinitePose_IsRefusedWithItsCoordinatesInTheMessage()
     {
         var e = new PoseEstimator();

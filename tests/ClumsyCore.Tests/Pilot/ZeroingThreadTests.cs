@@ -80,6 +80,74 @@ public sealed class ZeroingThreadTests
         Assert.Equal((0.0, 0.0), drive.Read());
     }
 
+    [Fact]
+    public void ASecondStop_WhileALaneIsStillZeroingForTheFirst_WaitsForIt_AndZeroesAgain()
+    {
+        using var entered = new ManualResetEventSlim(false);
+        using var release = new ManualResetEventSlim(false);
+        using var vt = new VirtualTime();
+        using var pilot = new ThreadRecordingPilot(vt.Clock) { Timeout = TimeSpan.FromSeconds(10) };
+        pilot.AddDrive();
+        var lift = new GatedWriter(entered, release);
+        pilot.RegisterWriter(lift);
+        long zeroings = pilot.Zeroings;
+        var errors = new Exception?[2];
+        Thread Stop(int i)
+        {
+            var t = new Thread(() =>
+            {
+                try
+                {
+                    pilot.DriveStop();
+                }
+                catch (Exception ex)
+                {
+                    errors[i] = ex;
+                }
+            })
+            { IsBackground = true };
+            t.Start();
+            return t;
+        }
+
+        Thread first = Stop(0);
+        Assert.True(entered.Wait(TimeSpan.FromSeconds(20)), "the first stop never reached the lift");
+        Thread second = Stop(1);
+
+        // The second stop finds the lift's lane busy, zeroes the drive here, then waits for the lane.
+        Assert.True(SpinWait.SpinUntil(() => pilot.Changes.Any(c => c.Id == second.ManagedThreadId), TimeSpan.FromSeconds(20)));
+        release.Set();
+        Assert.True(first.Join(TimeSpan.FromSeconds(20)));
+        Assert.True(second.Join(TimeSpan.FromSeconds(20)));
+
+        Assert.Equal([null, null], errors);
+        Assert.Equal(2, lift.ZeroCalls); // the second stop asked the lane again once it was free
+        Assert.Equal(zeroings + 2, pilot.Zeroings);
+    }
+
+    /// <summary>A custom writer whose first Zero() blocks until released; later ones return at once.</summary>
+    private sealed class GatedWriter(ManualResetEventSlim entered, ManualResetEventSlim release) : IDriveWriter
+    {
+        private int _zeroCalls;
+
+        public string Name => "gated-lift";
+
+        public bool IsZero => true;
+
+        public long LastWriteTimestamp => 0;
+
+        public int ZeroCalls => Volatile.Read(ref _zeroCalls);
+
+        public void Zero()
+        {
+            if (Interlocked.Increment(ref _zeroCalls) == 1)
+            {
+                entered.Set();
+                release.Wait(TimeSpan.FromSeconds(20));
+            }
+        }
+    }
+
     /// <summary>A custom writer recording the thread of every Zero().</summary>
     private sealed class ThreadRecordingWriter(string name) : IDriveWriter
     {
