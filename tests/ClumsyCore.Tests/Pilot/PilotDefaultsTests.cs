@@ -86,6 +86,35 @@ public sealed class PilotDefaultsTests
         }
     }
 
+    [Fact]
+    public void ARunningTask_KeepsTheTimeoutItStartedWith_WhenTheTimeoutIsShortened()
+    {
+        using var vt = new VirtualTime();
+        using var pilot = new TestPilot(vt.Clock) { Timeout = TimeSpan.FromMilliseconds(300) };
+        IEnumerable<bool> StallsOnce()
+        {
+            for (int i = 0; i < 10; i++)
+            {
+                pilot.DObject.Set(300, 0);
+                if (i == 5)
+                {
+                    vt.Clock.Sleep(TimeSpan.FromMilliseconds(200)); // longer than the new timeout, shorter than its own
+                }
+
+                yield return true;
+            }
+        }
+
+        DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(StallsOnce()), Options(pilot));
+        pilot.Timeout = TimeSpan.FromMilliseconds(100);
+        Assert.Equal(TimeSpan.FromMilliseconds(300), pilot.WatchedTimeout);
+
+        Assert.Equal(0, task.Wait()); // not stopped by the watchdog
+        Assert.Equal(0, pilot.WatchdogStops);
+        Assert.Equal(TimeSpan.FromMilliseconds(100), pilot.WatchedTimeout); // no task: the pilot's own
+        pilot.DObject.Set(0, 0);
+    }
+
     /// <summary>A pilot overriding only what it must.</summary>
     private sealed class PlainPilot(DriveClock clock) : PilotBase("plain", clock)
     {
