@@ -92,8 +92,9 @@ public sealed class DriveWriterContractTests
         pilot.DObject.vCmd = 0;
         Assert.True(pilot.DObject.IsZero); // speed 0 commands no motion, whatever the angle
         Assert.Equal(0.3, pilot.DObject.angleCmd);
+        Assert.True(pilot.DObject.Set(0, 0)); // a command to stand, accepted and pushed as a command, not a zeroing
 
-        Assert.Equal(["Z", "C 100 0", "C 100 0.3", "C 0 0.3"], output.Calls);
+        Assert.Equal(["Z", "C 100 0", "C 100 0.3", "C 0 0.3", "C 0 0"], output.Calls);
     }
 
     [Fact]

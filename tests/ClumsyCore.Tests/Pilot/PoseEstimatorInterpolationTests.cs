@@ -41,6 +41,34 @@ public sealed class PoseEstimatorInterpolationTests
     }
 
     [Fact]
+    public void AFixBetweenTwoSamplesAwayFromTheOrigin_IsHeldAgainstTheInterpolatedOdometry()
+    {
+        var e = new PoseEstimator(gain: 1);
+        e.AddOdometry(new Pose(40, 100, 0.2, 0));
+        e.AddOdometry(new Pose(60, 120, 0.4, 10 * Ms));
+
+        var fix = new Pose(-70, 35, -0.5, 5 * Ms); // at 5 ms the odometry was at (50, 110, 0.3)
+        Assert.True(e.AddFix(fix));
+
+        AssertPose(fix, e.Correct(new Pose(50, 110, 0.3, 5 * Ms)));
+    }
+
+    [Fact]
+    public void ALaterFix_MovesTheEstimateByTheGain_FromWhatTheCorrectionPredicted()
+    {
+        var e = new PoseEstimator(gain: 0.5);
+        e.AddOdometry(new Pose(10, 20, 0.1, 0));
+        e.AddOdometry(new Pose(30, 60, 0.3, 10 * Ms));
+        Assert.True(e.AddFix(new Pose(500, -300, 1.0, 0))); // a map frame shifted and turned against the odometry's
+
+        var odometry = new Pose(30, 60, 0.3, 10 * Ms);
+        Pose predicted = e.Correct(odometry);
+        Assert.True(e.AddFix(new Pose(predicted.X + 8, predicted.Y - 6, predicted.Heading + 0.02, 10 * Ms)));
+
+        AssertPose(new Pose(predicted.X + 4, predicted.Y - 3, predicted.Heading + 0.01, 10 * Ms), e.Correct(odometry));
+    }
+
+    [Fact]
     public void TheHeadingIsInterpolatedTheShortWay_AcrossPi()
     {
         var e = new PoseEstimator(gain: 1);
