@@ -101,9 +101,12 @@ public sealed class ServerTests
         DashboardServer? server = null;
         var driver = new Thread(() =>
         {
+            // Held until the finally has waited: a participant blocked outside the clock keeps virtual time
+            // still while the test reads the stream (declared inside the try, it left the clock before the
+            // finally, and the update timer ran virtual time ahead on its own).
+            using IDisposable participation = clock.Participate("test driver");
             try
             {
-                using IDisposable participation = clock.Participate("test driver");
                 using var vehicle = new SimulatedVehicle("agv", clock, new SimulatedVehicleOptions { Seed = 1 });
                 sim = vehicle;
                 ready.Set();
