@@ -114,9 +114,7 @@ public sealed class MissionTests
         {
             MissionRunView view = await observer.RunStarted.WaitAsync(Support.Patience);
             using HttpClient client = Support.Client(server);
-            Assert.True(await Support.EventuallyAsync(() => view.Vehicle.ActualSpeed > 500), "the vehicle drives");
-            Assert.Equal(200, (await Support.PostAsync(client, "agv", "pause")).Status);
-            Assert.True(await Support.EventuallyAsync(() => view.Vehicle.ActualSpeed == 0), "the vehicle stops");
+            await PauseWhileDrivingAsync(view, client);
             double x = view.Vehicle.TruePose.X;
 
             Assert.Equal(200, (await Support.PostAsync(client, "agv", "cancel")).Status);
@@ -142,9 +140,7 @@ public sealed class MissionTests
         {
             MissionRunView view = await observer.RunStarted.WaitAsync(Support.Patience);
             using HttpClient client = Support.Client(server);
-            Assert.True(await Support.EventuallyAsync(() => view.Vehicle.ActualSpeed > 500), "the vehicle drives");
-            Assert.Equal(200, (await Support.PostAsync(client, "agv", "pause")).Status);
-            Assert.True(await Support.EventuallyAsync(() => view.Vehicle.ActualSpeed == 0), "the vehicle stops");
+            await PauseWhileDrivingAsync(view, client);
             Assert.True(await Support.EventuallyAsync(() => view.CurrentActivity?.Contains("paused", StringComparison.Ordinal) == true), "the hold runs");
             double x = view.Vehicle.TruePose.X;
 
@@ -252,5 +248,13 @@ public sealed class MissionTests
         catch (IOException)
         {
         }
+    }
+
+    /// <summary>Waits until the vehicle drives, pauses it through the dashboard, and waits until it stands.</summary>
+    private static async Task PauseWhileDrivingAsync(MissionRunView view, HttpClient client)
+    {
+        Assert.True(await Support.EventuallyAsync(() => view.Vehicle.ActualSpeed > 500), "the vehicle drives");
+        Assert.Equal(200, (await Support.PostAsync(client, "agv", "pause")).Status);
+        Assert.True(await Support.EventuallyAsync(() => view.Vehicle.ActualSpeed == 0), "the vehicle stops");
     }
 }
