@@ -177,7 +177,11 @@ internal static class FleetBench
         };
         try
         {
-            await master.ConnectAsync(new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", broker.Port).WithClientId("bench-master").Build());
+            // The master's socket buffers as a vehicle's (Vda5050MqttClient.SocketBufferSize says why): with
+            // MQTTnet's 8 KiB the master, not the vehicles, was what a burst of states waited for.
+            MqttClientOptions masterOptions = new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", broker.Port).WithClientId("bench-master").Build();
+            ((MqttClientTcpOptions)masterOptions.ChannelOptions).BufferSize = 1 << 20;
+            await master.ConnectAsync(masterOptions);
             await master.SubscribeAsync(new MqttClientSubscribeOptionsBuilder().WithTopicFilter("uagv/v2/Clumsy/+/state").Build());
             var stamper = new HeaderStamper("Bench", "master");
 

@@ -237,6 +237,40 @@ public sealed class MosquittoTests : IDisposable
         });
     }
 
+    [Fact]
+    public async Task ALargeOrder_ReachesTheVehicle_AndIsAnswered()
+    {
+        // About 0.7 MB (3,000 nodes) through a real broker: nothing on the way (the sockets, the schema
+        // check, the state that lists every node and edge) keeps an order of that size from being taken.
+        (double X, double Y)[] points = [.. Enumerable.Range(0, 3000).Select(i => (i * 0.5, 0.0))];
+        string payload = Vda5050Json.Serialize(new HeaderStamper("Master", "mc").Stamp(Orders.Line("big", 0, points), "order"));
+        Assert.InRange(payload.Length, 600_000, 2_000_000);
+        using Mosquitto broker = await Mosquitto.StartAsync();
+        await WithBrokerLog(broker, async () =>
+        {
+            using Vda5050Vehicle vehicle = NewVehicle(out SimulatedVehicle sim);
+            using (sim)
+            {
+                var client = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions { Port = broker.Port });
+                try
+                {
+                    await client.StartAsync(Bounded().Token);
+                    await using Observer master = await Observer.ConnectAsync(broker.Port, Prefix + "state");
+                    await master.PublishAsync(Prefix + "order", payload);
+                    Seen accepted = await master.WaitFor(s => (string?)Json(s)["orderId"] == "big", Wait);
+                    Assert.Equal("n0", (string?)Json(accepted)["lastNodeId"]);
+                    Assert.Equal(2999, Json(accepted)["nodeStates"]!.AsArray().Count);
+                    Assert.Equal(2999, Json(accepted)["edgeStates"]!.AsArray().Count);
+                    Assert.Empty(Json(accepted)["errors"]!.AsArray());
+                }
+                finally
+                {
+                    await client.DisposeAsync();
+                }
+            }
+        });
+    }
+
     /// <summary>A client with <paramref name="options"/> must fail to start with <typeparamref name="T"/>; it is disposed after.</summary>
     private static async Task<T> RefusedAsync<T>(Vda5050Vehicle vehicle, Vda5050MqttOptions options)
         where T : Exception

@@ -1,6 +1,7 @@
 using System.Security.Cryptography;
 using Clumsy.Sim;
 using ClumsyCore;
+using MQTTnet;
 
 namespace Clumsy.Vda5050.Tests;
 
@@ -121,6 +122,25 @@ public sealed class MqttOptionsTests : IDisposable
         Assert.Contains("TLS is off", viaMethod.Message, StringComparison.Ordinal);
         ArgumentException viaInit = Assert.Throws<ArgumentException>(() => new Vda5050MqttOptions { CaCertificateFile = tls.CaFile }.ThrowIfInvalid());
         Assert.Contains("mqtts://", viaInit.Message, StringComparison.Ordinal);
+    }
+
+    [Theory]
+    [InlineData(false)]
+    [InlineData(true)]
+    public void TheClient_GivesItsSocketRoomForABurst_PlainOrTls(bool tls)
+    {
+        // MQTTnet's default (8 KiB, which on Linux also stops the kernel from growing the buffer) held a
+        // burst of messages for seconds: a receiving socket that small drops loopback segments, and each
+        // is resent after a retransmission timeout.
+        using var sim = new SimulatedVehicle("sim1", DriveClock.RealTime);
+        using var vehicle = new Vda5050Vehicle(sim, new Vda5050VehicleOptions { SerialNumber = "sim1" });
+        var client = new Vda5050MqttClient(vehicle, new Vda5050MqttOptions { Host = "broker.plant.example", Port = 18883, UseTls = tls });
+        MqttClientOptions options = client.ConnectOptions(new Connection { ConnectionState = ConnectionState.ConnectionBroken });
+        var tcp = Assert.IsType<MqttClientTcpOptions>(options.ChannelOptions);
+        Assert.Equal(Vda5050MqttClient.SocketBufferSize, tcp.BufferSize);
+        Assert.True(Vda5050MqttClient.SocketBufferSize >= 256 * 1024, "room for a burst of states or a large order");
+        Assert.Equal(tls, tcp.TlsOptions.UseTls);
+        Assert.Equal("broker.plant.example:18883", tcp.RemoteEndpoint?.ToString()?.Replace("Unspecified/", "", StringComparison.Ordinal));
     }
 
     [Fact]

@@ -62,8 +62,13 @@ internal sealed class Observer : IAsyncDisposable
 
     public IReadOnlyList<Seen> Seen => [.. _seen];
 
-    public static Task<Observer> ConnectAsync(int port, string filter) =>
-        ConnectAsync(new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", port).WithClientId($"observer-{Guid.NewGuid():N}").Build(), filter);
+    /// <summary>Connects to 127.0.0.1:<paramref name="port"/>, with socket buffers as large as a vehicle's (MQTTnet's 8 KiB would hold up a large state).</summary>
+    public static Task<Observer> ConnectAsync(int port, string filter)
+    {
+        MqttClientOptions options = new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", port).WithClientId($"observer-{Guid.NewGuid():N}").Build();
+        ((MqttClientTcpOptions)options.ChannelOptions).BufferSize = Vda5050MqttClient.SocketBufferSize;
+        return ConnectAsync(options, filter);
+    }
 
     /// <summary>Connects with the given options (e.g. TLS and credentials) and subscribes to <paramref name="filter"/>.</summary>
     public static async Task<Observer> ConnectAsync(MqttClientOptions options, string filter)

@@ -155,8 +155,20 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
         OnStateChanged(this, null);
     }
 
-    /// <summary>Connects with <paramref name="will"/> as the last will and subscribes to the vehicle's two topics.</summary>
-    private async Task ConnectAndSubscribeAsync(Connection will, CancellationToken ct)
+    /// <summary>
+    /// The size this client gives its socket's receive and send buffers, bytes. MQTTnet sets both to
+    /// its <see cref="MqttClientTcpOptions.BufferSize"/>, 8 KiB unless told, and on Linux a buffer set
+    /// by the program is no longer grown by the kernel. A client with that default that receives a
+    /// burst can stall for seconds: measured, the fleet benchmark's master got states up to 6.6 s after
+    /// mosquitto had sent them on (a 275 KB send queue draining at ~6 KB per 200 ms, while another
+    /// subscriber had them within 2 ms), and a test's master got 145 of 300 states in 60 s in one of two
+    /// runs. A vehicle receives orders and instant actions the same way. 1 MiB (the kernel caps it at
+    /// its <c>rmem_max</c>/<c>wmem_max</c>).
+    /// </summary>
+    internal const int SocketBufferSize = 1 << 20;
+
+    /// <summary>The MQTT options of a connection with <paramref name="will"/> as its last will (TLS and credentials as configured).</summary>
+    internal MqttClientOptions ConnectOptions(Connection will)
     {
         MqttClientOptionsBuilder b = new MqttClientOptionsBuilder()
             .WithTcpServer(Options.Host, Options.Port)
@@ -189,11 +201,19 @@ public sealed class Vda5050MqttClient : IAsyncDisposable
             });
         }
 
+        MqttClientOptions options = b.Build();
+        ((MqttClientTcpOptions)options.ChannelOptions).BufferSize = SocketBufferSize;
+        return options;
+    }
+
+    /// <summary>Connects with <paramref name="will"/> as the last will and subscribes to the vehicle's two topics.</summary>
+    private async Task ConnectAndSubscribeAsync(Connection will, CancellationToken ct)
+    {
         _certificateProblem = null;
         MqttClientConnectResult result;
         try
         {
-            result = await _client.ConnectAsync(b.Build(), ct).ConfigureAwait(false);
+            result = await _client.ConnectAsync(ConnectOptions(will), ct).ConfigureAwait(false);
         }
         catch (Exception e) when (_certificateProblem is { } problem && e is not OperationCanceledException)
         {
