@@ -30,6 +30,7 @@ internal sealed record FleetResults(FleetResult OneProcess, FleetResult? Split);
 /// <param name="StampToMaster">That state's header timestamp → received by the master (wall clock, ms resolution), ns: the way back.</param>
 /// <param name="StateRequestToState">stateRequest published → the next state, ns, one per vehicle.</param>
 /// <param name="PauseToStandstill">startPause published → a state with driving false, ns, one per vehicle.</param>
+/// <param name="PauseToTaken">startPause published → the first state that lists that action, ns, one per vehicle: the part of <paramref name="PauseToStandstill"/> that is the message's way and the vehicle's answer, not its braking.</param>
 /// <param name="BrakingNs">The longest braking time, from the cruise speed to standstill, of the same vehicles stopped without the fleet layer, ns.</param>
 /// <param name="Notes">What went wrong, if anything.</param>
 internal sealed record FleetResult(
@@ -45,6 +46,7 @@ internal sealed record FleetResult(
     Distribution StampToMaster,
     Distribution StateRequestToState,
     Distribution PauseToStandstill,
+    Distribution PauseToTaken,
     long BrakingNs,
     IReadOnlyList<string> Notes);
 
@@ -166,7 +168,7 @@ internal static class FleetBench
                 using var doc = JsonDocument.Parse(e.ApplicationMessage.Payload);
                 string serial = doc.RootElement.GetProperty("serialNumber").GetString()!;
                 DateTime stamp = DateTime.Parse(doc.RootElement.GetProperty("timestamp").GetString()!, CultureInfo.InvariantCulture, DateTimeStyles.AdjustToUniversal);
-                states.GetOrAdd(serial, _ => new()).Enqueue(new StateSeen(at, DateTime.UtcNow, stamp, doc.RootElement.GetProperty("orderId").GetString(), doc.RootElement.GetProperty("driving").GetBoolean(), doc.RootElement.GetProperty("lastNodeId").GetString()));
+                states.GetOrAdd(serial, _ => new()).Enqueue(new StateSeen(at, DateTime.UtcNow, stamp, doc.RootElement.GetProperty("orderId").GetString(), doc.RootElement.GetProperty("driving").GetBoolean(), doc.RootElement.GetProperty("paused").GetBoolean(), doc.RootElement.GetProperty("lastNodeId").GetString(), [.. doc.RootElement.GetProperty("actionStates").EnumerateArray().Select(a => a.GetProperty("actionId").GetString() ?? "")]));
                 foreach (JsonElement error in doc.RootElement.GetProperty("errors").EnumerateArray())
                 {
                     errors.AddOrUpdate($"{error.GetProperty("errorType").GetString()} ({error.GetProperty("errorLevel").GetString()}): {error.GetProperty("errorDescription").GetString()}", 1, (_, k) => k + 1);
@@ -197,11 +199,26 @@ internal static class FleetBench
             _ = await WaitEach(n, i => First(states, Serial(i), warm, _ => true), notes, "warm-up stateRequest → state");
 
             // Warm-up too: a 0.3 m order compiles the taking of an order, the state that reports it and the
-            // start of an edge's DriveTask; the measured order starts where it ends.
+            // start of an edge's DriveTask; paused while it drives and resumed, it compiles the stop of a
+            // running edge and the pause (without this, the first startPause of each child process of the
+            // split run waited 100–250 ms for the compiler: 25 vehicles at once, measured); the measured
+            // order starts where it ends.
             for (int i = 0; i < n; i++)
             {
                 Order first = Line($"w{i}", StartY(i) / 1000, 0, WarmUpMetres);
                 await master.PublishAsync(new MqttApplicationMessageBuilder().WithTopic(Topic(i, "order")).WithPayload(Vda5050Json.SerializeToUtf8(stamper.Stamp(first, "order"))).Build());
+            }
+
+            _ = await WaitEach(n, i => First(states, Serial(i), warm, s => s.OrderId == $"w{i}" && s.Driving), notes, "warm-up order driving");
+            for (int i = 0; i < n; i++)
+            {
+                await master.PublishAsync(new MqttApplicationMessageBuilder().WithTopic(Topic(i, "instantActions")).WithPayload(Instant(stamper, $"wp{i}", "startPause")).Build());
+            }
+
+            _ = await WaitEach(n, i => First(states, Serial(i), warm, s => s.Paused), notes, "warm-up pause");
+            for (int i = 0; i < n; i++)
+            {
+                await master.PublishAsync(new MqttApplicationMessageBuilder().WithTopic(Topic(i, "instantActions")).WithPayload(Instant(stamper, $"wr{i}", "stopPause")).Build());
             }
 
             _ = await WaitEach(n, i => First(states, Serial(i), warm, s => s.OrderId == $"w{i}" && !s.Driving && s.LastNodeId == "b"), notes, "warm-up order driven");
@@ -270,12 +287,13 @@ internal static class FleetBench
             }
 
             long[] pauseToStop = await WaitEach(n, i => First(states, Serial(i), pauseSent[i], s => !s.Driving), notes, "startPause → standstill");
+            long[] pauseToTaken = await WaitEach(n, i => First(states, Serial(i), pauseSent[i], s => s.ActionIds.Contains($"p{i}")), notes, "startPause → taken");
             foreach ((string error, int count) in errors.OrderByDescending(e => e.Value).Take(5))
             {
                 notes.Add(Fmt.Inv($"in {count} states: {error}"));
             }
 
-            return new FleetResult(n, processes, wall, cpu, brokerCpu, [.. fleet.Order()], bare, new Distribution(orderToState), new Distribution([.. toStamp]), new Distribution([.. stampToMaster]), new Distribution(requestToState), new Distribution(pauseToStop), braking, notes);
+            return new FleetResult(n, processes, wall, cpu, brokerCpu, [.. fleet.Order()], bare, new Distribution(orderToState), new Distribution([.. toStamp]), new Distribution([.. stampToMaster]), new Distribution(requestToState), new Distribution(pauseToStop), new Distribution(pauseToTaken), braking, notes);
         }
         finally
         {
@@ -394,6 +412,7 @@ internal static class FleetBench
         Row("of which: header timestamp → received by the master (the way back)", r => Fmt.Inv($"p50 {r.StampToMaster.Percentile(0.5) / 1e6:F1} ms, p99 {r.StampToMaster.Percentile(0.99) / 1e6:F1} ms, max {r.StampToMaster.Max / 1e6:F1} ms"));
         Row("stateRequest → next state", r => Fmt.Inv($"p50 {r.StateRequestToState.Percentile(0.5) / 1e6:F1} ms, p99 {r.StateRequestToState.Percentile(0.99) / 1e6:F1} ms, max {r.StateRequestToState.Max / 1e6:F1} ms"));
         Row("startPause → state with driving false", r => Fmt.Inv($"p50 {r.PauseToStandstill.Percentile(0.5) / 1e6:F0} ms, p99 {r.PauseToStandstill.Percentile(0.99) / 1e6:F0} ms, max {r.PauseToStandstill.Max / 1e6:F0} ms"));
+        Row("of which: startPause → the first state that lists it (the message's way and the answer; the rest is braking and the report of standstill)", r => Fmt.Inv($"p50 {r.PauseToTaken.Percentile(0.5) / 1e6:F1} ms, p99 {r.PauseToTaken.Percentile(0.99) / 1e6:F1} ms, max {r.PauseToTaken.Max / 1e6:F1} ms"));
         Row("tick-lateness p99 per vehicle, fleet", r => Fmt.Inv($"median {Median(r.FleetLatenessP99) / 1e3:F1} µs, worst {r.FleetLatenessP99[^1] / 1e3:F1} µs"));
         L(Fmt.Inv($"| tick-lateness p99 per vehicle, without the fleet layer | median {Median(one.BareLatenessP99) / 1e3:F1} µs, worst {one.BareLatenessP99[^1] / 1e3:F1} µs | (same baseline) |"));
         L(Fmt.Inv($"| braking from {Cruise:0} mm/s to below {StandstillSpeed:0} mm/s, without the fleet layer (the simulated drive's 1000 mm/s² limit and its 80 ms lag) | at most {one.BrakingNs / 1e6:F0} ms | (same baseline) |"));
