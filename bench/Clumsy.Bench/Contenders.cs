@@ -23,6 +23,9 @@ internal sealed class ChunkOutcome
     /// deadline 0), on <see cref="DriveClock.RealTime"/>; null when it is the first tick itself (the seed loop).
     /// </summary>
     public long? ScheduleOrigin { get; init; }
+
+    /// <summary>The spin the DriveTask had at its end (<see cref="DriveTask.Spin"/>: the default's last advice), DriveTask contenders only.</summary>
+    public TimeSpan? SpinAtEnd { get; init; }
 }
 
 /// <summary>A way to call a movement's <c>MoveNext()</c> every period.</summary>
@@ -308,7 +311,7 @@ internal abstract class Contender
                 }
             }
 
-            return new ChunkOutcome { EngineStats = task.Statistics, EngineBuckets = task.GetLatenessHistogram(), TimedOut = timedOut, ScheduleOrigin = task.StartTimestamp };
+            return new ChunkOutcome { EngineStats = task.Statistics, EngineBuckets = task.GetLatenessHistogram(), TimedOut = timedOut, ScheduleOrigin = task.StartTimestamp, SpinAtEnd = task.Spin };
         }
     }
 }

@@ -171,7 +171,7 @@ internal static class FleetBench
                 states.GetOrAdd(serial, _ => new()).Enqueue(new StateSeen(at, DateTime.UtcNow, stamp, doc.RootElement.GetProperty("orderId").GetString(), doc.RootElement.GetProperty("driving").GetBoolean(), doc.RootElement.GetProperty("paused").GetBoolean(), doc.RootElement.GetProperty("lastNodeId").GetString(), [.. doc.RootElement.GetProperty("actionStates").EnumerateArray().Select(a => a.GetProperty("actionId").GetString() ?? "")]));
                 foreach (JsonElement error in doc.RootElement.GetProperty("errors").EnumerateArray())
                 {
-                    errors.AddOrUpdate($"{error.GetProperty("errorType").GetString()} ({error.GetProperty("errorLevel").GetString()}): {error.GetProperty("errorDescription").GetString()}", 1, (_, k) => k + 1);
+                    errors.AddOrUpdate($"order {doc.RootElement.GetProperty("orderId").GetString()}: {error.GetProperty("errorType").GetString()} ({error.GetProperty("errorLevel").GetString()}): {error.GetProperty("errorDescription").GetString()}", 1, (_, k) => k + 1);
                 }
             }
 

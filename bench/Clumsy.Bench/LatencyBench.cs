@@ -202,7 +202,7 @@ internal static class LatencyBench
                     }
 
                     var cd = new Distribution(chunkLateness);
-                    Console.WriteLine(Fmt.Inv($"finished: {log.Count} ticks in {d.WallNs / 1e9:F2} s, p99 {Fmt.Us(cd.Percentile(0.99))} µs, max {Fmt.Us(cd.Max)} µs, CPU {d.CpuPercentOfOneCore:F1} % of a core{(outcome.TimedOut ? ", CUT OFF by the time guard" : string.Empty)}"));
+                    Console.WriteLine(Fmt.Inv($"finished: {log.Count} ticks in {d.WallNs / 1e9:F2} s, p99 {Fmt.Us(cd.Percentile(0.99))} µs, max {Fmt.Us(cd.Max)} µs, CPU {d.CpuPercentOfOneCore:F1} % of a core{(outcome.SpinAtEnd is TimeSpan spin ? Fmt.Inv($", spin at the end {spin.TotalMicroseconds:F0} µs") : string.Empty)}{(outcome.TimedOut ? ", CUT OFF by the time guard" : string.Empty)}"));
                 }
             }
         }
