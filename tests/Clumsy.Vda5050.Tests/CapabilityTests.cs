@@ -88,6 +88,83 @@ public sealed class CapabilityTests
         Assert.Equal("maxHeight", Assert.Single(d.Errors).Ref("field"));
     }
 
+    [Theory]
+    [InlineData("minHeight")]
+    [InlineData("direction")]
+    [InlineData("rotationAllowed")]
+    [InlineData("maxRotationSpeed")]
+    public void AnOptionalEdgeFieldTheVehicleCannotActOn_IsAnOrderErrorNamingIt(string field)
+    {
+        // §6.1.1: "the AGV is expected to act accordingly and cannot ignore the field. If the AGV cannot
+        // process the message accordingly then the expected behavior is to communicate this within an
+        // error message and to reject the order."
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0), (6, 0));
+        Edge e1 = o.Edges[1];
+        switch (field)
+        {
+            case "minHeight": e1.MinHeight = 0.2; break;
+            case "direction": e1.Direction = "left"; break;
+            case "rotationAllowed": e1.RotationAllowed = false; break;
+            default: e1.MaxRotationSpeed = 0.5; break;
+        }
+
+        Vda5050Error e = Single(o);
+        Assert.Equal(("e1", field), (e.Ref("edgeId"), e.Ref("field")));
+        Assert.Contains("Edge e1", e.ErrorDescription, StringComparison.Ordinal);
+
+        // Through the vehicle: refused, nothing taken, the error in the state; the factsheet does not offer the field.
+        using var h = new VehicleHarness(options: new Vda5050VehicleOptions { SerialNumber = "sim1", Capabilities = s_caps });
+        OrderDecision d = h.Vehicle.ReceiveOrder(o);
+        Assert.Equal(OrderOutcome.Rejected, d.Outcome);
+        Assert.Equal(field, Assert.Single(d.Errors).Ref("field"));
+        Assert.Equal("", h.Now.OrderId);
+        Assert.Empty(h.Now.NodeStates);
+        Assert.Contains(h.Now.Errors, x => x.ErrorType == ErrorTypes.OrderError && x.Ref("field") == field);
+        Assert.DoesNotContain(h.Vehicle.GetFactsheet().ProtocolFeatures.OptionalParameters, p => p.Parameter == "order.edges." + field);
+    }
+
+    [Fact]
+    public void OptionalEdgeFieldsTheVehicleActsOn_AreTaken_AndOfferedInTheFactsheet()
+    {
+        // length: the vehicle measures its own way; a corridor only allows leaving the path, which it never
+        // does; rotationAllowed true asks nothing; an empty direction names none.
+        Order o = Orders.Line("o", 0, (0, 0), (3, 0), (6, 0));
+        foreach (Edge e in o.Edges)
+        {
+            e.Length = 3;
+            e.Corridor = new Corridor { LeftWidth = 0.5, RightWidth = 0.5, CorridorRefPoint = "KINEMATICCENTER" };
+            e.RotationAllowed = true;
+            e.Direction = "";
+        }
+
+        Assert.Empty(s_caps.Check(o, false));
+        using var h = new VehicleHarness(options: new Vda5050VehicleOptions { SerialNumber = "sim1", Capabilities = s_caps });
+        Assert.Equal(OrderOutcome.Accepted, h.Vehicle.ReceiveOrder(o).Outcome);
+        IList<OptionalParameter> offered = h.Vehicle.GetFactsheet().ProtocolFeatures.OptionalParameters;
+        Assert.Contains(offered, p => p.Parameter == "order.edges.length" && p.Support == "SUPPORTED");
+        Assert.Contains(offered, p => p.Parameter == "order.edges.corridor" && p.Support == "SUPPORTED");
+    }
+
+    [Fact]
+    public void TheState_ListsTheVehiclesMap_Enabled_WithItsVersion()
+    {
+        // §6.10.6 maps: "Array of map objects that are currently stored on the vehicle"; §6.7.2: the
+        // mapId of agvPosition is the active map, and an empty array means no maps are available.
+        using (var h = new VehicleHarness(options: new Vda5050VehicleOptions { SerialNumber = "sim1", Capabilities = s_caps with { MapVersion = "7.2" } }))
+        {
+            AgvMap map = Assert.Single(h.Now.Maps!);
+            Assert.Equal((Orders.Map, "7.2", "ENABLED"), (map.MapId, map.MapVersion, map.MapStatus));
+            Assert.Equal(map.MapId, h.Now.AgvPosition!.MapId);
+        }
+
+        using var plain = new VehicleHarness(options: new Vda5050VehicleOptions { SerialNumber = "sim1", Capabilities = s_caps });
+        Assert.Equal("1", Assert.Single(plain.Now.Maps!).MapVersion);
+        ArgumentException version = Assert.Throws<ArgumentException>(() => new Vda5050VehicleOptions { SerialNumber = "s", Capabilities = s_caps with { MapVersion = " " } }.ThrowIfInvalid());
+        Assert.Contains("MapVersion", version.Message, StringComparison.Ordinal);
+        ArgumentException id = Assert.Throws<ArgumentException>(() => new Vda5050VehicleOptions { SerialNumber = "s", Capabilities = s_caps with { MapId = "" } }.ThrowIfInvalid());
+        Assert.Contains("MapId", id.Message, StringComparison.Ordinal);
+    }
+
     [Fact]
     public void InvalidZoneSetOrHeight_InTheOptions_IsRefusedNamingIt()
     {

@@ -15,6 +15,10 @@ public sealed class State : Vda5050Message
     [JsonPropertyName("orderUpdateId")]
     public long OrderUpdateId { get; set; }
 
+    /// <summary>The maps stored on the vehicle (§6.10.6; §6.7.2: an empty array means no maps are available); omitted when unknown.</summary>
+    [JsonPropertyName("maps")]
+    public IList<AgvMap>? Maps { get; set; }
+
     /// <summary>The zone set in use; omitted when zones are not used.</summary>
     [JsonPropertyName("zoneSetId")]
     public string? ZoneSetId { get; set; }

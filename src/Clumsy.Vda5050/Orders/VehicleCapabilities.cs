@@ -22,6 +22,12 @@ public sealed record VehicleCapabilities
     public string MapId { get; init; } = "map";
 
     /// <summary>
+    /// The version of that map, reported with it in the state's <c>maps</c> (§6.10.6), where it is the one
+    /// map the vehicle has and is <c>ENABLED</c>. Default <c>1</c>.
+    /// </summary>
+    public string MapVersion { get; init; } = "1";
+
+    /// <summary>
     /// The zone set the vehicle uses (§6.10.6 <c>zoneSetId</c>, reported in the state). Default null:
     /// it uses no zones, and an order that names a zone set is refused with <c>orderError</c>
     /// (§6.10.6: the order's zoneSetId "Shall be the same as the one used in the order, otherwise the
@@ -91,7 +97,7 @@ public sealed record VehicleCapabilities
     /// The checks of §6.6.4.2 on the nodes and edges this vehicle would take over: its zone set (or
     /// none), positions on its map, trajectories it can follow, no zero-length straight edges, an edge
     /// orientation it can drive, node orientations it arrives with, a positive maxSpeed, a maxHeight it
-    /// fits under, and only action types it performs.
+    /// fits under, only action types it performs, and no optional edge field it cannot act on (§6.1.1).
     /// </summary>
     /// <param name="order">A structurally valid order (<see cref="OrderValidator"/>).</param>
     /// <param name="skipFirstNode">True for an update: its first node is the stitching node, whose content the vehicle keeps from before.</param>
@@ -160,6 +166,8 @@ public sealed record VehicleCapabilities
                 Fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} has maxSpeed {e.MaxSpeed} m/s; the vehicle cannot drive it."), where, new Reference("field", "maxSpeed"));
             }
 
+            CheckUnsupportedEdgeFields(e, where, (text, refs) => Fail(text, refs));
+
             NodePosition? from = order.Nodes[i].NodePosition;
             NodePosition? to = order.Nodes[i + 1].NodePosition;
             if (from is null || to is null)
@@ -198,6 +206,38 @@ public sealed record VehicleCapabilities
         }
 
         return errors;
+    }
+
+    /// <summary>
+    /// §6.1.1: an optional field the vehicle receives it must act on, or refuse the order naming it. This
+    /// vehicle cannot set its load handling device's height (<c>minHeight</c>), takes no junction
+    /// directions (<c>direction</c>, for line-guided vehicles; it navigates freely), and steers its body
+    /// along its path, turning as it takes up an edge, so it can promise neither no rotation
+    /// (<c>rotationAllowed: false</c>) nor a rotation speed limit (<c>maxRotationSpeed</c>). It acts on
+    /// the rest: <c>rotationAllowed: true</c> asks nothing, <c>length</c> is what it measures itself, and a
+    /// <c>corridor</c> only allows deviating from the path, which it never does.
+    /// </summary>
+    private static void CheckUnsupportedEdgeFields(Edge e, Reference where, Action<string, Reference[]> fail)
+    {
+        if (e.MinHeight is double minHeight)
+        {
+            fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} sets minHeight {minHeight} m for the load handling device; this vehicle cannot set the height of a load handling device."), [where, new Reference("field", "minHeight")]);
+        }
+
+        if (!string.IsNullOrEmpty(e.Direction))
+        {
+            fail($"Edge {e.EdgeId} sets direction {e.Direction}, a junction direction for line-guided vehicles; this vehicle navigates freely and takes none.", [where, new Reference("field", "direction")]);
+        }
+
+        if (e.RotationAllowed == false)
+        {
+            fail($"Edge {e.EdgeId} allows no rotation; this vehicle steers its body along its path and turns as it takes up an edge.", [where, new Reference("field", "rotationAllowed")]);
+        }
+
+        if (e.MaxRotationSpeed is double maxRotation)
+        {
+            fail(string.Create(CultureInfo.InvariantCulture, $"Edge {e.EdgeId} limits the rotation speed to {maxRotation} rad/s; this vehicle cannot keep to a rotation speed limit."), [where, new Reference("field", "maxRotationSpeed")]);
+        }
     }
 
     /// <summary>

@@ -212,7 +212,10 @@ public sealed class Vda5050Vehicle : IDisposable
 
     /// <summary>
     /// The optional fields of an order this vehicle reads (§6.15.1: "Optional parameters, that are not
-    /// listed here, are assumed to be not supported by the AGV"): it needs every node's position.
+    /// listed here, are assumed to be not supported by the AGV"): it needs every node's position. An edge's
+    /// <c>length</c> and <c>corridor</c> it takes (it measures its own way and never leaves its path);
+    /// <c>minHeight</c>, <c>direction</c>, <c>rotationAllowed</c> and <c>maxRotationSpeed</c> are not listed,
+    /// and an order that sets them is refused (<see cref="VehicleCapabilities.Check"/>).
     /// </summary>
     private static List<OptionalParameter> OptionalParameters(VehicleCapabilities caps)
     {
@@ -221,6 +224,7 @@ public sealed class Vda5050Vehicle : IDisposable
         [
             "order.nodes.nodePosition.theta", "order.nodes.nodePosition.allowedDeviationXY", "order.nodes.nodePosition.allowedDeviationTheta",
             "order.edges.maxSpeed", "order.edges.maxHeight", "order.edges.orientation", "order.edges.orientationType", "order.edges.trajectory",
+            "order.edges.length", "order.edges.corridor",
         ];
         list.AddRange(supported.Select(p => new OptionalParameter { Parameter = p, Support = "SUPPORTED" }));
         if (caps.ZoneSetId is not null)
@@ -934,6 +938,7 @@ public sealed class Vda5050Vehicle : IDisposable
         {
             OrderId = _book.OrderId,
             OrderUpdateId = _book.OrderUpdateId,
+            Maps = [new AgvMap { MapId = Options.Capabilities.MapId, MapVersion = Options.Capabilities.MapVersion, MapStatus = "ENABLED" }],
             ZoneSetId = Options.Capabilities.ZoneSetId,
             LastNodeId = _book.LastNodeId,
             LastNodeSequenceId = _book.LastNodeSequenceId,

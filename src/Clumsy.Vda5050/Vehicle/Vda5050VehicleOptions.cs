@@ -151,6 +151,11 @@ public sealed record Vda5050VehicleOptions
             throw new ArgumentException("Capabilities.ZoneSetId must be null (no zones) or a zone set's id, not empty.", nameof(Capabilities));
         }
 
+        if (string.IsNullOrWhiteSpace(Capabilities.MapId) || string.IsNullOrWhiteSpace(Capabilities.MapVersion))
+        {
+            throw new ArgumentException($"Capabilities.MapId and Capabilities.MapVersion must name the vehicle's map and its version; they are '{Capabilities.MapId}' and '{Capabilities.MapVersion}'.", nameof(Capabilities));
+        }
+
         if (Capabilities.Height is double h && !(h is > 0 and < 1e3))
         {
             throw new ArgumentException($"Capabilities.Height must be a positive number of metres (or null: Height); it is {h}.", nameof(Capabilities));
