@@ -184,6 +184,21 @@ public sealed partial class PackageTests(PackedFeed feed, ITestOutputHelper log)
     }
 
     [Fact]
+    public void TheSimulatorsProject_StillRunsTheProgram_WithItsArguments()
+    {
+        // "dotnet run --project src/Clumsy.Sim -- fleet" was the simulator's command before the program
+        // moved to src/Clumsy.Cli; the library's project forwards to it (RunCommand), arguments and all.
+        // The tests' build has built both; the user's own NuGet cache (no feed environment): nothing restores anew.
+        CommandResult r = Dotnet.Run(feed.RepoRoot, s_step, new Dictionary<string, string>(), "run", "--no-build", "--project", "src/Clumsy.Sim", "--", "fleet", "--help");
+        log.WriteLine(r.Both);
+        Assert.True(r.ExitCode == 0, Dotnet.Tail(r.Both));
+        foreach (string word in new[] { "fleet", "--broker-port", "--vehicles", "--virtual-time" })
+        {
+            Assert.Contains(word, r.Stdout, StringComparison.Ordinal);
+        }
+    }
+
+    [Fact]
     public void Tool_InstallsFromTheFolder_AndRunsTheDefaultMission()
     {
         string folder = Path.Combine(feed.Root, "tool");
