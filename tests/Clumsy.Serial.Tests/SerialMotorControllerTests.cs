@@ -40,7 +40,13 @@ public sealed class SerialMotorControllerTests : IDisposable
         _motor.KeepAlive();
         _motor.Zero();
         Assert.True(_sim.WaitUntil(s => s.Frames == 3, Patience));
-        Assert.Equal([Frame("S 0 600 -35"), Frame("K 1"), Frame("Z 2")], lines.Select(l => l + "\n"));
+        // LineReceived is raised after the state counts the frame (and after the reply): wait for the third line too.
+        Assert.True(SpinWait.SpinUntil(() => { lock (lines) { return lines.Count == 3; } }, Patience), "the third line was not reported");
+        lock (lines)
+        {
+            Assert.Equal([Frame("S 0 600 -35"), Frame("K 1"), Frame("Z 2")], lines.Select(l => l + "\n"));
+        }
+
         Assert.Equal((3L, 1L, 2), (_motor.FramesSent, _motor.KeepAlivesSent, _motor.LastSequence));
         Assert.True(SpinWait.SpinUntil(() => _motor.AcksReceived == 3, Patience));
         Assert.Equal(0L, _motor.ErrorsReceived);
