@@ -214,7 +214,7 @@ internal static class FleetCli
                 output.WriteLine(string.Create(CultureInfo.InvariantCulture, $"  the vehicles run on virtual time, {options.Pace:0.###}x the wall clock (--virtual-time)"));
             }
 
-            output.WriteLine($"  e.g. mosquitto_sub -h {host.Host} -p {host.Port} -t '{options.InterfaceName}/v2/{options.Manufacturer}/+/state'");
+            output.WriteLine($"  e.g. mosquitto_sub -i watcher -h {host.Host} -p {host.Port} -t '{options.InterfaceName}/v2/{options.Manufacturer}/+/state'");
             output.Flush();
             stop.Token.WaitHandle.WaitOne();
         }

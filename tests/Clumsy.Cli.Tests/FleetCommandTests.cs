@@ -1,4 +1,5 @@
 using System.Text.Json.Nodes;
+using MQTTnet;
 using Clumsy.Sim.Cli;
 
 namespace Clumsy.Vda5050.Tests;
@@ -100,6 +101,46 @@ public sealed class FleetCommandTests(Xunit.Abstractions.ITestOutputHelper log)
             await master.WaitFor(s => s.Topic == "uagv/v2/Clumsy/sim2/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "OFFLINE", 30);
             Assert.Equal(0, await run.WaitAsync(TimeSpan.FromSeconds(30)));
             Assert.DoesNotContain(master.Seen, s => s.Payload.Contains("CONNECTIONBROKEN", StringComparison.Ordinal));
+        }
+    }
+
+    [Fact]
+    public async Task Fleet_EmbeddedBroker_GivesAnMqtt5ClientThatNamesNoId_AnId()
+    {
+        // mosquitto_sub -V mqttv5 without -i connects so; MQTTnet's server refused it ("Client Identifier not valid").
+        int port = TestBroker.FreePort();
+        using var stop = new CancellationTokenSource();
+        var output = new StringWriter();
+        var error = new StringWriter();
+        Task<int> run = Task.Run(() => MissionCli.Run(["fleet", "--broker-port", port.ToString(System.Globalization.CultureInfo.InvariantCulture), "--vehicles", "1", "--virtual-time"], output, error, cancellation: stop.Token));
+        try
+        {
+            MqttClientOptions options = new MqttClientOptionsBuilder().WithTcpServer("127.0.0.1", port).WithClientId("").WithProtocolVersion(MQTTnet.Formatter.MqttProtocolVersion.V500).Build();
+            Observer? watcher = null;
+            for (int i = 0; watcher is null; i++)
+            {
+                try
+                {
+                    watcher = await Observer.ConnectAsync(options, "uagv/v2/Clumsy/#");
+                }
+                catch (Exception) when (i < 100 && !run.IsCompleted && !output.ToString().Contains("vehicles on the broker", StringComparison.Ordinal))
+                {
+                    await Task.Delay(100); // not listening yet; once it is, a refusal fails the test
+                }
+            }
+
+            await using (watcher)
+            {
+                await watcher.WaitFor(s => s.Topic == "uagv/v2/Clumsy/sim1/connection" && (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "ONLINE");
+            }
+
+            await stop.CancelAsync();
+            Assert.Equal(0, await run.WaitAsync(TimeSpan.FromSeconds(30)));
+        }
+        finally
+        {
+            await stop.CancelAsync();
+            log.WriteLine($"stdout:\n{output}\nstderr:\n{error}");
         }
     }
 

@@ -165,6 +165,22 @@ internal sealed class FleetHost : IAsyncDisposable
         }
     }
 
+    /// <summary>
+    /// An MQTT 5.0 client that leaves its id empty gets one from the broker (5.0 §3.1.3.1: the server may
+    /// allow it and then assigns one); MQTTnet's server refuses it otherwise ("Client Identifier not
+    /// valid"), which is what <c>mosquitto_sub -V mqttv5</c> got. MQTTnet assigns ids to 5.0 clients only:
+    /// a 3.1.1 client (mosquitto_sub's default) must name itself (<c>-i NAME</c>), as the README's commands do.
+    /// </summary>
+    private static Task AssignClientIdentifier(ValidatingConnectionEventArgs e)
+    {
+        if (string.IsNullOrEmpty(e.ClientId))
+        {
+            e.AssignedClientIdentifier = "auto-" + Guid.NewGuid().ToString("N");
+        }
+
+        return Task.CompletedTask;
+    }
+
     /// <summary>The embedded broker removed a connection (after deciding whether to send its will).</summary>
     private Task OnClientDisconnected(ClientDisconnectedEventArgs e)
     {
@@ -201,6 +217,7 @@ internal sealed class FleetHost : IAsyncDisposable
                 .WithDefaultEndpointBoundIPAddress(IPAddress.Loopback)
                 .WithDefaultEndpointPort(Port)
                 .Build());
+            _server.ValidatingConnectionAsync += AssignClientIdentifier;
             _server.ClientDisconnectedAsync += OnClientDisconnected;
             await _server.StartAsync().ConfigureAwait(false);
         }
