@@ -1,6 +1,6 @@
 using System.Text.Json.Nodes;
-using MQTTnet;
 using Clumsy.Sim.Cli;
+using MQTTnet;
 
 namespace Clumsy.Vda5050.Tests;
 
