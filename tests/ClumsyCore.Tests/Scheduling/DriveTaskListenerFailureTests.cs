@@ -1,3 +1,4 @@
+using System.Collections;
 using ClumsyCore.Tests.Pilot;
 using Microsoft.Extensions.Logging;
 
@@ -225,6 +226,82 @@ public sealed class DriveTaskListenerFailureTests
         Assert.True(mine.AllDrivesZero());
     }
 
+    /// <summary>
+    /// The vehicle is told of each completed cycle (its keep-alive), not of the MoveNext that ended the
+    /// movement; a keep-alive that fails faults the task at once, naming the tick, and that tick counts.
+    /// </summary>
+    [Fact]
+    public void TheVehicleIsToldOfEachCompletedCycleOnly_AndAKeepAliveThatFails_FaultsTheTaskNamingTheTick()
+    {
+        using var vt = new VirtualTime();
+        var listener = new RecordingListener(vt.Clock);
+        Assert.Equal(0, DriveTask.WaitDriveTask(Ticks(3), Options(vt, listener, "told")));
+        Assert.Equal(3, listener.Cycles);
+
+        var failure = new IOException("the drive output is gone");
+        var failing = new RecordingListener(vt.Clock) { FailCycle = n => n == 3 ? failure : null };
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Forever(), Options(vt, failing, "keepalive"));
+
+        Assert.Same(failure, Assert.Throws<IOException>(() => task.Wait()));
+        Assert.Equal(StopReason.Faulted, task.StopReason);
+        Assert.Equal("the drive output's keep-alive failed on tick 2", task.StopDetail);
+        Assert.Equal([StopReason.Faulted], failing.Stopping);
+        Assert.Equal(3, task.Statistics.Ticks); // ticks 0 and 1, and tick 2 whose keep-alive failed
+    }
+
+    /// <summary>
+    /// A normal end whose enumerator's Dispose throws, and then the vehicle fails to zero the drives
+    /// for that fault: the task faults with the Dispose's exception, the zeroing failure is kept among
+    /// the suppressed exceptions, and both are logged, the second saying what the zeroing was for.
+    /// </summary>
+    [Fact]
+    public void NormalEnd_ThenDisposeThrows_AndTheVehicleFailsToZero_BothAreKeptAndLogged()
+    {
+        using var vt = new VirtualTime();
+        var log = new ListLogger();
+        var zeroing = new IOException("drive 'left' did not answer");
+        var listener = new RecordingListener(vt.Clock) { FailStopping = r => r == StopReason.Faulted ? zeroing : null };
+        var thrown = new InvalidDataException("the brake would not release");
+        DriveTask task = DriveTask.WaitDriveTaskBegin(new DisposeThrows(2, thrown), Options(vt, listener, "unzeroed", log));
+
+        Assert.Same(thrown, Assert.Throws<InvalidDataException>(() => task.Wait()));
+
+        Assert.Equal(StopReason.Faulted, task.StopReason);
+        Assert.Equal("disposing the movement (its finally block) threw", task.StopDetail);
+        Assert.Equal([StopReason.Completed, StopReason.Faulted], listener.Stopping);
+        Assert.Same(zeroing, Assert.Single(task.SuppressedExceptions));
+        lock (log.Entries)
+        {
+            Assert.Equal(
+                [
+                    "DriveTask 'unzeroed': disposing the movement (its finally block) threw",
+                    "DriveTask 'unzeroed': the vehicle failed to zero its drives after disposing the movement (its finally block) threw",
+                ],
+                log.Entries.Where(e => e.Level == LogLevel.Error).Select(e => e.Message));
+        }
+    }
+
+    /// <summary>
+    /// A condition stops the task (the drives are zeroed for it), then the movement's finally block
+    /// throws: the task faults with that exception, and the vehicle is not told to zero a second time.
+    /// </summary>
+    [Fact]
+    public void AConditionsStop_ThenTheFinallyThrows_FaultsTheTask_WithoutASecondZeroing()
+    {
+        using var vt = new VirtualTime();
+        var listener = new RecordingListener(vt.Clock);
+        var thrown = new InvalidDataException("the brake would not release");
+        DriveTask task = DriveTask.WaitDriveTaskBegin(FinallyThrows(thrown), Options(vt, listener, "fired"));
+        task.DoUntil(FiresAt(2));
+
+        Assert.Same(thrown, Assert.Throws<InvalidDataException>(() => task.Wait()));
+
+        Assert.Equal(StopReason.Faulted, task.StopReason);
+        Assert.Equal("disposing the movement (its finally block) threw", task.StopDetail);
+        Assert.Equal([StopReason.ConditionFired], listener.Stopping);
+        Assert.Equal(1, listener.Ended);
+    }
+
     private static IEnumerable<bool> Ticks(int n)
     {
         for (int i = 0; i < n; i++)
@@ -233,17 +310,51 @@ public sealed class DriveTaskListenerFailureTests
         }
     }
 
+    private static IEnumerable<bool> FiresAt(int poll)
+    {
+        for (int i = 0; ; i++)
+        {
+            yield return i >= poll;
+        }
+    }
+
+    /// <summary>A hand-written movement that yields <c>ticks</c> times and ends; its Dispose throws.</summary>
+    private sealed class DisposeThrows(int ticks, Exception thrown) : IEnumerable<bool>, IEnumerator<bool>
+    {
+        private int _position;
+
+        public bool Current => true;
+
+        object IEnumerator.Current => Current;
+
+        public IEnumerator<bool> GetEnumerator() => this;
+
+        IEnumerator IEnumerable.GetEnumerator() => this;
+
+        public bool MoveNext() => _position++ < ticks;
+
+        public void Reset() => throw new NotSupportedException();
+
+        public void Dispose() => throw thrown;
+    }
+
     /// <summary>A vehicle that records what it is told, and fails where the test says.</summary>
     private sealed class RecordingListener(DriveClock clock) : IDriveTaskListener
     {
         private readonly List<StopReason> _stopping = [];
         private int _ended;
+        private int _cycles;
 
         public DriveClock Clock => clock;
 
         public Func<StopReason, Exception?>? FailStopping { get; init; }
 
         public Exception? FailEnded { get; init; }
+
+        /// <summary>Given the cycle's number (1 for tick 0's), an exception for the keep-alive to throw, or null.</summary>
+        public Func<int, Exception?>? FailCycle { get; init; }
+
+        public int Cycles => Volatile.Read(ref _cycles);
 
         public StopReason[] Stopping
         {
@@ -264,6 +375,11 @@ public sealed class DriveTaskListenerFailureTests
 
         public void OnCycle(DriveTask task)
         {
+            int n = Interlocked.Increment(ref _cycles);
+            if (FailCycle?.Invoke(n) is { } ex)
+            {
+                throw ex;
+            }
         }
 
         public void OnStopping(DriveTask task, StopReason reason)
