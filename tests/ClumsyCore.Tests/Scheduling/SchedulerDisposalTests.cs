@@ -1,3 +1,5 @@
+using ClumsyCore.Tests.Reliability;
+
 namespace ClumsyCore.Tests.Scheduling;
 
 /// <summary>
@@ -95,5 +97,133 @@ public sealed class SchedulerDisposalTests
         Assert.Same(movementThread, conditionThread);
         Assert.Equal(0, s.TaskCount);
         s.Dispose(); // not in a using: with the task left on a worker this would wait forever after a failed assertion
+    }
+
+    /// <summary>The workers' threads are named after the scheduler, one number each, and tasks are spread over them.</summary>
+    [Fact]
+    public void TheWorkersThreads_AreNamedAfterTheScheduler_AndTasksAreSpreadOverThem()
+    {
+        using var vt = new VirtualTime();
+        var s = DriveTaskScheduler.Create(vt.Clock, workers: 2, name: "fleet");
+        var names = new List<string?>();
+        IEnumerable<bool> Named()
+        {
+            lock (names)
+            {
+                names.Add(Thread.CurrentThread.Name);
+            }
+
+            yield return true;
+        }
+
+        DriveTask a = DriveTask.WaitDriveTaskBegin(Named(), Shared(vt, s));
+        DriveTask b = DriveTask.WaitDriveTaskBegin(Named(), Shared(vt, s));
+        Assert.Equal(0, a.Wait());
+        Assert.Equal(0, b.Wait());
+        s.Dispose();
+
+        Assert.Equal(["fleet.worker0", "fleet.worker1"], names.Order());
+    }
+
+    /// <summary>
+    /// A task that was given a worker just before the scheduler was disposed, and handed to it only
+    /// after Dispose had stopped the tasks it found (here: its start waits in the vehicle's OnStarting
+    /// until the first task's stop lets it go on), is stopped too: Dispose returns, with that task
+    /// ended and stopped for the scheduler's disposal, instead of waiting forever for a worker that
+    /// still runs it.
+    /// </summary>
+    [Fact]
+    public void ATaskHandedOverWhileDisposeStopsTheOthers_IsStoppedToo_AndDisposeReturns() => HangGuard.Run(
+        () =>
+        {
+            using var vt = new VirtualTime();
+            var s = DriveTaskScheduler.Create(vt.Clock, name: "closing");
+            ClockSignal go = vt.Clock.CreateSignal();
+            ClockSignal handedOver = vt.Clock.CreateSignal();
+            ClockSignal lateDone = vt.Clock.CreateSignal();
+            var first = new HookListener(vt.Clock)
+            {
+                WhenStopping = () =>
+                {
+                    go.Set(); // the late start goes on now, after Dispose took its list of tasks
+                    vt.Clock.Wait(handedOver);
+                },
+            };
+            var second = new HookListener(vt.Clock) { WhenStarting = () => vt.Clock.Wait(go) };
+            DriveTask early = DriveTask.WaitDriveTaskBegin(Forever(), Shared(vt, s, first));
+            DriveTask? late = null;
+            DriveStoppedException? lateStop = null;
+            vt.Clock.StartThread("late-starter", () =>
+            {
+                late = DriveTask.WaitDriveTaskBegin(Forever(), Shared(vt, s, second)); // waits in OnStarting, its worker assigned
+                handedOver.Set();
+                try
+                {
+                    late.Wait();
+                }
+                catch (DriveStoppedException ex)
+                {
+                    lateStop = ex;
+                }
+                finally
+                {
+                    lateDone.Set();
+                }
+            });
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(30));
+
+            s.Dispose();
+            vt.Clock.Wait(lateDone);
+
+            Assert.Throws<DriveStoppedException>(() => early.Wait());
+            Assert.NotNull(late);
+            Assert.Equal(DriveTaskState.Ended, late.State);
+            Assert.NotNull(lateStop);
+            Assert.Equal(StopReason.StopRequested, lateStop.Reason);
+            Assert.Equal("the scheduler 'closing' was disposed", lateStop.Detail);
+            Assert.Equal(0, s.TaskCount);
+        },
+        TimeSpan.FromSeconds(30),
+        () => "a task handed over while the scheduler is disposed");
+
+    private static IEnumerable<bool> Forever()
+    {
+        while (true)
+        {
+            yield return true;
+        }
+    }
+
+    private static DriveTaskOptions Shared(VirtualTime vt, DriveTaskScheduler s, HookListener listener) =>
+        new() { Clock = vt.Clock, Interval = TimeSpan.FromMilliseconds(20), Scheduler = s, Listener = listener };
+
+    /// <summary>A vehicle that runs an action as a task starts, and as a task stops (the first time only).</summary>
+    private sealed class HookListener(DriveClock clock) : IDriveTaskListener
+    {
+        private int _stops;
+
+        public DriveClock Clock => clock;
+
+        public Action? WhenStarting { get; init; }
+
+        public Action? WhenStopping { get; init; }
+
+        public void OnStarting(DriveTask task) => WhenStarting?.Invoke();
+
+        public void OnCycle(DriveTask task)
+        {
+        }
+
+        public void OnStopping(DriveTask task, StopReason reason)
+        {
+            if (Interlocked.Increment(ref _stops) == 1)
+            {
+                WhenStopping?.Invoke();
+            }
+        }
+
+        public void OnEnded(DriveTask task)
+        {
+        }
     }
 }
