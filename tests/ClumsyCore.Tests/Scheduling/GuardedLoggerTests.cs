@@ -44,6 +44,7 @@ public sealed class GuardedLoggerTests
         Assert.Equal((LogLevel.Warning, "hello"), Assert.Single(sink.Entries));
         Assert.Same(guarded, GuardedLogger.Guard(guarded)); // guarded once
         Assert.Same(NullLogger.Instance, GuardedLogger.Guard(null));
+        Assert.Same(NullLogger.Instance, GuardedLogger.Guard(NullLogger.Instance)); // nothing to guard
     }
 
     private sealed class ThrowingEverywhere : ILogger
