@@ -59,6 +59,18 @@ public sealed class DriveTaskRefusalMessageTests
     }
 
     [Fact]
+    public void ASpinOutOfRange_SaysTheRange_NamingTheTask()
+    {
+        using var vt = new VirtualTime();
+        var options = new DriveTaskOptions { Clock = vt.Clock, Interval = TimeSpan.FromMilliseconds(20), Spin = TimeSpan.FromMilliseconds(-1), Name = "spinner" };
+
+        var ex = Assert.Throws<ArgumentOutOfRangeException>(() => DriveTask.WaitDriveTaskBegin(Ticks(3), options));
+
+        Assert.StartsWith("DriveTask 'spinner': the spin must be between 0 and half the interval (10 ms).", ex.Message, StringComparison.Ordinal);
+        Assert.Equal("options", ex.ParamName);
+    }
+
+    [Fact]
     public void AnUnnamedTask_IsCalledDriveTaskAndItsId()
     {
         using var vt = new VirtualTime();
