@@ -500,6 +500,38 @@ public sealed class SharedSchedulerTests
         Assert.Throws<DriveStoppedException>(() => stopped.Wait());
     }
 
+    /// <summary>
+    /// On the real-time clock a worker asks the operating system for the scheduler's priority and its
+    /// tasks say what it got (Normal when Normal is asked; Raised or Refused for Raised, never
+    /// Virtual, which only a virtual clock's workers report). No timing is judged.
+    /// </summary>
+    [Theory]
+    [InlineData(DriveThreadPriority.Normal)]
+    [InlineData(DriveThreadPriority.Raised)]
+    public void RealTime_TheWorkersPriority_IsAskedFor_AndReported(DriveThreadPriority asked)
+    {
+        using var s = DriveTaskScheduler.Create(DriveClock.RealTime, 1, "rt-priority", asked);
+        var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(1), Scheduler = s };
+        static IEnumerable<bool> Twice()
+        {
+            yield return true;
+            yield return true;
+        }
+
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Twice(), options);
+        Assert.Equal(0, task.Wait());
+
+        GrantedPriority granted = task.Statistics.Priority;
+        if (asked == DriveThreadPriority.Normal)
+        {
+            Assert.Equal(GrantedPriority.Normal, granted);
+        }
+        else
+        {
+            Assert.True(granted is GrantedPriority.Raised or GrantedPriority.Refused, granted.ToString());
+        }
+    }
+
     private static IEnumerable<bool> FiresAfter(int polls)
     {
         for (int i = 0; ; i++)
