@@ -134,6 +134,25 @@ public sealed class DriveTaskStartTests
         Assert.Equal((4, 2), (movement.MoveNexts, movement.Disposed));
     }
 
+    /// <summary>A task started on a scheduler already disposed is refused before its vehicle hears of it, and its enumerator is disposed.</summary>
+    [Fact]
+    public void ATaskStartedOnADisposedScheduler_IsRefusedBeforeItsVehicleHearsOfIt()
+    {
+        using var vt = new VirtualTime();
+        var s = DriveTaskScheduler.Create(vt.Clock, name: "gone");
+        s.Dispose();
+        var listener = new StartListener(vt.Clock);
+        var movement = new Counted(Ticks(3));
+        var options = new DriveTaskOptions { Clock = vt.Clock, Interval = TimeSpan.FromMilliseconds(20), Scheduler = s, Listener = listener };
+
+        var ex = Assert.Throws<ObjectDisposedException>(() => DriveTask.WaitDriveTaskBegin(movement, options));
+
+        Assert.Equal(typeof(DriveTaskScheduler).FullName, ex.ObjectName);
+        Assert.Empty(listener.Started);
+        Assert.Equal(0, listener.Ended);
+        Assert.Equal((1, 0, 1), (movement.Enumerators, movement.MoveNexts, movement.Disposed));
+    }
+
     /// <summary>A vehicle that records the tasks it is told about and runs an action as one starts.</summary>
     private sealed class StartListener(DriveClock clock) : IDriveTaskListener
     {
