@@ -149,6 +149,71 @@ public sealed class DedicatedExecutorTests
         () => "dedicated executor: a second work");
 
     /// <summary>
+    /// On the real-time clock the executor tells the work how late each timed sleep to its deadline
+    /// woke (what the adaptive spin learns the host's wake-up lateness from), and its thread gets the
+    /// priority it asked for. No timing is judged: only that sleeps to deadlines 5 ms ahead are
+    /// reported, each with an overshoot of zero or more.
+    /// </summary>
+    [Fact]
+    public void OnTheRealTimeClock_TheOvershootOfEachTimedSleep_IsReportedToTheWork()
+    {
+        var executor = new DedicatedExecutor(DriveClock.RealTime, "executor.rt", DriveThreadPriority.Normal);
+        var work = new RealTimeWork(rounds: 10, aheadNs: 5_000_000);
+
+        executor.Add(work);
+        Assert.True(work.Done.Wait(Limit), "the work did not finish");
+        executor.Join();
+
+        long[] overshoots = work.Overshoots;
+        Assert.NotEmpty(overshoots);
+        Assert.All(overshoots, o => Assert.True(o >= 0, $"overshoot {o} ns"));
+        Assert.Equal(GrantedPriority.Normal, executor.Granted);
+    }
+
+    /// <summary>A work on the real-time clock due <c>aheadNs</c> after each replan and run, for <c>rounds</c> runs; it keeps the wake-up overshoots it is told.</summary>
+    private sealed class RealTimeWork(int rounds, long aheadNs) : DriveWork(null, null, 0)
+    {
+        private readonly List<long> _overshoots = [];
+        private int _runs;
+
+        public ManualResetEventSlim Done { get; } = new();
+
+        public long[] Overshoots
+        {
+            get
+            {
+                lock (_overshoots)
+                {
+                    return [.. _overshoots];
+                }
+            }
+        }
+
+        public override long Run(ref long now)
+        {
+            if (++_runs == rounds)
+            {
+                Done.Set();
+                return Finished;
+            }
+
+            return DriveClock.RealTime.Timestamp + aheadNs;
+        }
+
+        public override long Replan() => DriveClock.RealTime.Timestamp + aheadNs;
+
+        public override void ObserveWake(long overshootNs)
+        {
+            lock (_overshoots)
+            {
+                _overshoots.Add(overshootNs);
+            }
+        }
+
+        public override void Abort(Exception error) => Done.Set();
+    }
+
+    /// <summary>
     /// A work whose replans and runs return what its script says (by kind and by the call's number),
     /// logging each call with the clock's time in ms; it sets <see cref="Done"/> when it finishes or is aborted.
     /// </summary>
