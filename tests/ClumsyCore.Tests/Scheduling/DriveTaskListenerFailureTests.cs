@@ -246,7 +246,10 @@ public sealed class DriveTaskListenerFailureTests
         Assert.Equal(StopReason.Faulted, task.StopReason);
         Assert.Equal("the drive output's keep-alive failed on tick 2", task.StopDetail);
         Assert.Equal([StopReason.Faulted], failing.Stopping);
-        Assert.Equal(3, task.Statistics.Ticks); // ticks 0 and 1, and tick 2 whose keep-alive failed
+        DriveTaskStatistics stats = task.Statistics;
+        Assert.Equal(3, stats.Ticks); // ticks 0 and 1, and tick 2 whose keep-alive failed
+        Assert.Equal(0, stats.Lateness.MaxNs); // tick 2 recorded as it was: on time, taking no time
+        Assert.Equal(0, stats.MoveNextDuration.MaxNs);
     }
 
     /// <summary>
