@@ -81,6 +81,7 @@ public sealed class DriveTaskStartTests
         DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(SlowFirstTick()), vt.Options());
         Assert.Equal(VirtualTime.Ms(1000), task.StartTimestamp);
         Assert.Equal(VirtualTime.Ms(1000), task.LastCycleTimestamp); // no cycle yet: its start
+        Assert.Equal(string.Empty, task.StopDetail); // nothing stopped it yet
 
         Assert.Equal(0, task.Wait());
         Assert.Equal(0, pilot.WatchdogStops);
