@@ -98,9 +98,10 @@ public sealed class DriveTaskListenerFailureTests
     public void TheVehicleFailsWhileStopping_ItsExceptionIsWrappedAsTheZeroingFailure_TheReasonIsKept()
     {
         using var vt = new VirtualTime();
+        var log = new ListLogger();
         var failure = new IOException("drive 'left' did not answer");
         var listener = new RecordingListener(vt.Clock) { FailStopping = r => r == StopReason.StopRequested ? failure : null };
-        DriveTask task = DriveTask.WaitDriveTaskBegin(Forever(), Options(vt, listener, "wrapped"));
+        DriveTask task = DriveTask.WaitDriveTaskBegin(Forever(), Options(vt, listener, "wrapped", log));
 
         task.Stop();
         var ex = Assert.Throws<DriveStoppedException>(() => task.Wait());
@@ -110,6 +111,10 @@ public sealed class DriveTaskListenerFailureTests
         Assert.StartsWith("DriveTask 'wrapped': the vehicle failed while the task was stopping.", zeroing.Message, StringComparison.Ordinal);
         Assert.Same(failure, Assert.Single(zeroing.InnerExceptions));
         Assert.Same(zeroing, ex.ZeroingFailure);
+        lock (log.Entries)
+        {
+            Assert.Single(log.Entries, e => e.Level == LogLevel.Error && e.Message == "DriveTask 'wrapped': the vehicle failed to zero its drives while the task was stopping");
+        }
     }
 
     /// <summary>
