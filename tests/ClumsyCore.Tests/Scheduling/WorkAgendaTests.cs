@@ -338,6 +338,56 @@ public sealed class WorkAgendaTests
     }
 
     [Fact]
+    public void A_work_filed_for_an_instant_just_run_while_the_refiled_bucket_is_the_last_added_to_runs_at_its_own_deadline()
+    {
+        // a runs at 100 and comes back at 200: its bucket is filed again, under 200's window, and b joins it there.
+        // c is then filed for 100 (handed over at the instant just run): it must not join the bucket of 200.
+        var (agenda, clock, log) = Make();
+        agenda.Schedule(new ScriptedWork("a", 1, log, clock, i => i == 0 ? 200 : DriveWork.Finished), 100);
+        clock.Now = 100;
+        agenda.RunDue();
+        agenda.Schedule(new ScriptedWork("b", 2, log, clock, _ => DriveWork.Finished), 200);
+        agenda.Schedule(new ScriptedWork("c", 3, log, clock, _ => DriveWork.Finished), 100);
+
+        Assert.Equal(100, agenda.NextWake());
+        agenda.RunDue();
+        Assert.Equal([("a", 100L), ("c", 100L)], log);
+
+        clock.Now = 200;
+        agenda.RunDue();
+        Assert.Equal([("a", 100L), ("c", 100L), ("a", 200L), ("b", 200L)], log);
+    }
+
+    [Fact]
+    public void With_a_tolerance_negative_deadlines_fall_in_windows_of_their_own_rounded_down_not_towards_zero()
+    {
+        // Windows of 200 ns: -150 is in [-200, 0), 150 in [0, 200). Sharing one would hold -150 back until 150 has come.
+        var (agenda, clock, log) = Make(toleranceNs: 400);
+        agenda.Schedule(new ScriptedWork("early", 1, log, clock, _ => DriveWork.Finished), -150);
+        agenda.Schedule(new ScriptedWork("late", 2, log, clock, _ => DriveWork.Finished), 150);
+
+        clock.Now = -150;
+        agenda.RunDue();
+        Assert.Equal([("early", -150L)], log);
+
+        agenda.Schedule(new ScriptedWork("exact", 3, log, clock, _ => DriveWork.Finished), -200); // the first deadline of [-200, 0)
+        agenda.Schedule(new ScriptedWork("before", 4, log, clock, _ => DriveWork.Finished), -350); // in [-400, -200)
+        clock.Now = -350;
+        agenda.RunDue();
+        Assert.Equal([("early", -150L), ("before", -350L)], log);
+        clock.Now = -200;
+        agenda.RunDue();
+        Assert.Equal([("early", -150L), ("before", -350L), ("exact", -200L)], log);
+    }
+
+    [Fact]
+    public void HasTolerance_is_whether_the_tolerance_is_above_zero()
+    {
+        Assert.False(new WorkAgenda(() => 0, 0).HasTolerance);
+        Assert.True(new WorkAgenda(() => 0, 1).HasTolerance);
+    }
+
+    [Fact]
     public void A_negative_tolerance_is_refused()
     {
         var ex = Assert.Throws<ArgumentOutOfRangeException>(() => new WorkAgenda(() => 0, -1));
