@@ -286,6 +286,48 @@ public sealed class DefaultSpinTests
         Assert.Equal(300_000, spin.Ns);
     }
 
+    [Fact]
+    public void An_advice_within_the_share_held_is_applied_exactly_and_with_the_budget_full_a_longer_one_leaves_the_spin_as_it_was()
+    {
+        Assert.Equal(0, LoopSpin.InUsePpm);
+        var spins = new List<LoopSpin>();
+        LoopSpin.Adaptive = false; // the start values, not what earlier tasks of this process were advised
+        try
+        {
+            for (int i = 0; i < 10; i++)
+            {
+                LoopSpin spin = LoopSpin.Default(TimeSpan.FromMilliseconds(20));
+                spin.Take(); // 200 µs of 20 ms = 1 % each: the budget is full
+                spins.Add(spin);
+            }
+
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
+
+            spins[0].Apply(200_019); // still 10,000 millionths: the share held covers it
+            Assert.Equal(200_019, spins[0].Ns);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
+
+            spins[0].Apply(199_990); // 9,999 millionths: one comes free
+            Assert.Equal(199_990, spins[0].Ns);
+            Assert.Equal(LoopSpin.BudgetPpm - 1, LoopSpin.InUsePpm);
+
+            spins[1].Apply(200_050); // wants 10,002, gets the one left: 10,001 millionths of 20 ms
+            Assert.Equal(200_020, spins[1].Ns);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
+
+            spins[0].Apply(250_000); // nothing left: the spin stays as it was, not rounded to its share
+            Assert.Equal(199_990, spins[0].Ns);
+            Assert.Equal(LoopSpin.BudgetPpm, LoopSpin.InUsePpm);
+        }
+        finally
+        {
+            spins.ForEach(s => s.Return());
+            LoopSpin.Adaptive = true;
+        }
+
+        Assert.Equal(0, LoopSpin.InUsePpm);
+    }
+
     private static IEnumerable<bool> Forever()
     {
         while (true)
