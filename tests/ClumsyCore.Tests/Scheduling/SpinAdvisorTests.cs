@@ -78,6 +78,17 @@ public sealed class SpinAdvisorTests
     }
 
     [Fact]
+    public void One_late_wake_up_among_the_first_64_is_beyond_the_quantile_and_the_first_advice_covers_it()
+    {
+        var advisor = new SpinAdvisor(0, Us(2_000));
+        Feed(advisor, SpinAdvisor.FirstAdviceAfter - 1, Us(10));
+
+        long advice = advisor.Observe(Us(400)); // 1 of 64 is 1.6 %, more than the 0.5 % the spin may leave late
+
+        Assert.Equal(SpinAdvisor.BucketUpperBound(Us(400)) + SpinAdvisor.MarginNs, advice);
+    }
+
+    [Fact]
     public void The_advice_follows_the_host_down_once_a_bad_spell_has_passed()
     {
         var advisor = new SpinAdvisor(0, Us(2_000));
