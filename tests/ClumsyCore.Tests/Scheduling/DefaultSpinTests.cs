@@ -328,6 +328,29 @@ public sealed class DefaultSpinTests
         Assert.Equal(0, LoopSpin.InUsePpm);
     }
 
+    [Fact]
+    public void Without_adaptation_a_default_spin_starts_at_one_percent_whatever_was_advised_before()
+    {
+        Assert.Equal(0, LoopSpin.InUsePpm);
+        long saved = LoopSpin.LastAdviceNs;
+        LoopSpin.LastAdviceNs = 80_000;
+        LoopSpin.Adaptive = false;
+        LoopSpin spin = LoopSpin.Default(TimeSpan.FromMilliseconds(20));
+        try
+        {
+            spin.Take();
+            Assert.Equal(200_000, spin.Ns); // 1 % of 20 ms, not the 80 µs last advised to a loop
+        }
+        finally
+        {
+            spin.Return();
+            LoopSpin.Adaptive = true;
+            LoopSpin.LastAdviceNs = saved;
+        }
+
+        Assert.Equal(0, LoopSpin.InUsePpm);
+    }
+
     private static IEnumerable<bool> Forever()
     {
         while (true)
