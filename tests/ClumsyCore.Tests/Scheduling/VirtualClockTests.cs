@@ -1,3 +1,6 @@
+using System.Collections;
+using System.Reflection;
+
 namespace ClumsyCore.Tests.Scheduling;
 
 /// <summary>The virtual clock on its own: advancing, ordering, signals, visitors and argument checks.</summary>
@@ -230,7 +233,8 @@ public sealed class VirtualClockTests
         using var vt = new VirtualTime();
         VirtualClock other = DriveClock.CreateVirtual();
 
-        Assert.Throws<InvalidOperationException>(() => other.Participate("second"));
+        var ex = Assert.Throws<InvalidOperationException>(() => other.Participate("second"));
+        Assert.Contains("already takes part in another virtual clock as 'test'", ex.Message, StringComparison.Ordinal);
         Assert.Equal(0, other.ParticipantCount);
     }
 
@@ -256,6 +260,7 @@ public sealed class VirtualClockTests
         Assert.Equal("signal", Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(VirtualTime.Ms(5), foreignVirtual)).ParamName);
         Assert.Equal("signal", Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(VirtualTime.Ms(5), foreignReal)).ParamName);
         Assert.Equal("signal", Assert.Throws<ArgumentException>(() => vt.Clock.Wait(foreignVirtual)).ParamName);
+        Assert.Contains("The signal was created by another clock.", Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(0, foreignVirtual)).Message, StringComparison.Ordinal);
         Assert.Equal(0, vt.Clock.Timestamp);
     }
 
@@ -267,6 +272,7 @@ public sealed class VirtualClockTests
         var ex = Assert.Throws<ArgumentException>(() => vt.Clock.WaitUntil(long.MaxValue, null));
 
         Assert.Equal("deadline", ex.ParamName);
+        Assert.Contains("Waiting forever with no signal would never return.", ex.Message, StringComparison.Ordinal);
     }
 
     [Fact]
@@ -388,6 +394,125 @@ public sealed class VirtualClockTests
         JoinAll(t);
         Assert.Equal("named", name);
     }
+
+    [Fact]
+    public void AWaitWokenByItsSignal_DoesNotMakeTheNextWaitSaySignaled()
+    {
+        using var vt = new VirtualTime();
+        ClockSignal signal = vt.Clock.CreateSignal();
+        var setter = vt.Clock.StartThread("setter", () =>
+        {
+            vt.Clock.Sleep(TimeSpan.FromMilliseconds(5));
+            signal.Set();
+        });
+
+        Assert.True(vt.Clock.WaitUntil(VirtualTime.Ms(10), signal)); // parks; the signal wakes it at 5 ms
+        Assert.Equal(VirtualTime.Ms(5), vt.Clock.Timestamp);
+        signal.Reset();
+        Assert.False(vt.Clock.WaitUntil(VirtualTime.Ms(20), signal)); // parks again and reaches its deadline: not the signal
+        Assert.Equal(VirtualTime.Ms(20), vt.Clock.Timestamp);
+        JoinAll(setter);
+    }
+
+    [Fact]
+    public void AThreadWhoseParticipationEnded_MayTakePartInAnotherClock()
+    {
+        VirtualClock first = DriveClock.CreateVirtual();
+        using (first.Participate("first"))
+        {
+            first.Sleep(TimeSpan.FromMilliseconds(1));
+        }
+
+        VirtualClock second = DriveClock.CreateVirtual();
+        using (second.Participate("second")) // the thread no longer counts as the first clock's
+        {
+            Assert.Equal(1, second.ParticipantCount);
+            second.Sleep(TimeSpan.FromMilliseconds(3));
+            Assert.Equal(VirtualTime.Ms(3), second.Timestamp);
+        }
+
+        Assert.Equal(0, first.ParticipantCount);
+        Assert.Equal(0, second.ParticipantCount);
+    }
+
+    [Fact]
+    public void WhenTheRunningParticipantLeavesWhileTheOthersWaitForASignal_ASignalSetFromOutsideWakesThem()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual();
+        ClockSignal signal = clock.CreateSignal();
+        long wokeAt = -1;
+        Thread waiter;
+        using (clock.Participate("setup"))
+        {
+            waiter = clock.StartThread("waiter", () =>
+            {
+                clock.Wait(signal);
+                wokeAt = clock.Timestamp;
+            });
+            clock.Sleep(TimeSpan.FromMilliseconds(1)); // the waiter runs and parks on the signal, with no deadline
+        }
+
+        // Nobody holds the baton now; this thread no longer takes part.
+        signal.Set();
+        JoinAll(waiter);
+
+        Assert.Equal(VirtualTime.Ms(1), wokeAt);
+        Assert.Equal(0, clock.ParticipantCount);
+    }
+
+    [Fact]
+    public void ASignalSetFromOutside_WakesAVisitorThatWaitsForItAlone()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual();
+        ClockSignal signal = clock.CreateSignal();
+        bool woken = false;
+        var visitor = new Thread(() => woken = clock.WaitUntil(long.MaxValue, signal)) { IsBackground = true, Name = "visitor" };
+        visitor.Start();
+        Assert.True(SpinWait.SpinUntil(() => clock.ParticipantCount == 1, JoinTimeout)); // parked: it counts while it waits
+
+        signal.Set(); // from this thread, which does not take part
+        JoinAll(visitor);
+
+        Assert.True(woken);
+        Assert.Equal(0, clock.ParticipantCount);
+        Assert.Equal(0, clock.Timestamp);
+    }
+
+    [Fact]
+    public void WaitUntilSpinning_OnAVirtualClock_IgnoresTheSpinAndMeasuresNoOvershoot()
+    {
+        using var vt = new VirtualTime();
+
+        Assert.False(vt.Clock.WaitUntilSpinning(VirtualTime.Ms(5), null, VirtualTime.Ms(1), out long overshoot));
+
+        Assert.Equal(-1, overshoot); // no wake-up of the operating system's to learn from
+        Assert.Equal(VirtualTime.Ms(5), vt.Clock.Timestamp);
+    }
+
+    [Fact]
+    public void WaitsForASignalEndedByTheirDeadlineOrByTheSignal_LeaveNoEntryInTheSignalsWaiters()
+    {
+        using var vt = new VirtualTime();
+        ClockSignal signal = vt.Clock.CreateSignal();
+        for (int i = 1; i <= 100; i++)
+        {
+            Assert.False(vt.Clock.WaitUntil(VirtualTime.Ms(i), signal)); // as a task's loop waits each tick: for its deadline or its stop signal
+        }
+
+        Assert.Equal(0, WaitersOf(signal)); // not one entry left per tick
+
+        var waiter = vt.Clock.StartThread("waiter", () => vt.Clock.Wait(signal));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(1)); // it runs and parks on the signal
+        Assert.Equal(1, WaitersOf(signal));
+        signal.Set();
+        Assert.Equal(0, WaitersOf(signal));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(1)); // lets the woken waiter run and end
+        JoinAll(waiter);
+    }
+
+    /// <summary>How many participants a virtual signal holds as waiting for it (its private list: nothing public tells).</summary>
+    private static int WaitersOf(ClockSignal signal) =>
+        ((ICollection)signal.GetType().GetField("_waiters", BindingFlags.Instance | BindingFlags.NonPublic)!.GetValue(signal)!).Count;
 
     private static void JoinAll(params Thread[] threads)
     {
