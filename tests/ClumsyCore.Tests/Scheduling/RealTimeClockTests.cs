@@ -183,6 +183,7 @@ public sealed class RealTimeClockTests
         var ex = Assert.Throws<ArgumentOutOfRangeException>(() => DriveClock.CreateRealTime(TimeSpan.FromMicroseconds(microseconds)));
 
         Assert.Equal("spin", ex.ParamName);
+        Assert.Contains("must be between 0 and 2 ms", ex.Message, StringComparison.Ordinal);
     }
 
     [Fact]
@@ -252,5 +253,33 @@ public sealed class RealTimeClockTests
         DriveClock.RealTime.Sleep(TimeSpan.FromMilliseconds(1));
 
         Assert.True(Stopwatch.GetElapsedTime(before) >= TimeSpan.FromMilliseconds(1));
+    }
+
+    [Fact]
+    public void WaitUntilSpinning_SaysHowLateItWokeFromASleepToTheDeadline_AndMinusOneWhenItDidNotSleep()
+    {
+        DriveClock clock = DriveClock.RealTime;
+
+        // No spin: it sleeps to the deadline itself. A reading taken after the wait bounds the overshoot; a thread held
+        // up before the wait may find its deadline gone and not sleep (-1), so a few tries, one of which sleeps.
+        int slept = 0;
+        for (int i = 0; i < 20; i++)
+        {
+            long deadline = clock.Timestamp + VirtualTime.Ms(1);
+            Assert.False(clock.WaitUntilSpinning(deadline, null, 0, out long overshoot));
+            long after = clock.Timestamp;
+            if (overshoot != -1)
+            {
+                Assert.InRange(overshoot, 0, after - deadline);
+                slept++;
+            }
+        }
+
+        Assert.True(slept > 0, "no wait slept");
+
+        Assert.False(clock.WaitUntilSpinning(clock.Timestamp - 1, null, 0, out long past)); // the deadline has gone: no sleep
+        Assert.Equal(-1, past);
+        Assert.False(clock.WaitUntilSpinning(clock.Timestamp + VirtualTime.Ms(1), null, VirtualTime.Ms(2), out long spun)); // all within the spin
+        Assert.Equal(-1, spun);
     }
 }
