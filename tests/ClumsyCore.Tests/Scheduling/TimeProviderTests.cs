@@ -173,4 +173,94 @@ public sealed class TimeProviderTests
         Assert.Throws<ArgumentOutOfRangeException>(() => t.Change(TimeSpan.FromMilliseconds(-5), Timeout.InfiniteTimeSpan));
         Assert.Equal(0, time.PendingTimers);
     }
+
+    [Fact]
+    public void ATimerSetEarlierThanTheOneTheTimerThreadWaitsFor_FiresOnTime_FromTheSameThread()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var fired = new List<(string Name, long At)>();
+        using ITimer late = time.CreateTimer(_ => fired.Add(("late", vt.Clock.Timestamp)), null, TimeSpan.FromSeconds(1), Timeout.InfiniteTimeSpan);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(10)); // the timer thread now waits for 1 s
+
+        using ITimer early = time.CreateTimer(_ => fired.Add(("early", vt.Clock.Timestamp)), null, TimeSpan.FromMilliseconds(100), Timeout.InfiniteTimeSpan);
+        Assert.Equal(2, vt.Clock.ParticipantCount); // the test and the one timer thread
+        Assert.Equal(2, time.PendingTimers);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(200));
+        Assert.Equal([("early", VirtualTime.Ms(110))], fired);
+
+        vt.Clock.Sleep(TimeSpan.FromSeconds(1));
+        Assert.Equal([("early", VirtualTime.Ms(110)), ("late", VirtualTime.Ms(1000))], fired);
+    }
+
+    [Fact]
+    public void ATimerDisposedByTheCallbackOfOneDueAtTheSameInstant_DoesNotFire()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var fired = new List<string>();
+        ITimer? second = null;
+        using ITimer first = time.CreateTimer(_ =>
+        {
+            fired.Add("first");
+            second!.Dispose();
+        }, null, TimeSpan.FromMilliseconds(50), Timeout.InfiniteTimeSpan);
+        second = time.CreateTimer(_ => fired.Add("second"), null, TimeSpan.FromMilliseconds(50), Timeout.InfiniteTimeSpan);
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(100));
+
+        Assert.Equal(["first"], fired);
+    }
+
+    [Fact]
+    public void DisposeAsync_CancelsAVirtualTimer()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        int fired = 0;
+        ITimer timer = time.CreateTimer(_ => fired++, null, TimeSpan.FromMilliseconds(10), TimeSpan.FromMilliseconds(10));
+
+        ValueTask disposing = timer.DisposeAsync();
+
+        Assert.True(disposing.IsCompletedSuccessfully);
+        Assert.Equal(0, time.PendingTimers);
+        Assert.False(timer.Change(TimeSpan.Zero, Timeout.InfiniteTimeSpan));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(100));
+        Assert.Equal(0, fired);
+    }
+
+    [Fact]
+    public void AVirtualTimerCreatedWithTheExecutionContextsFlowSuppressed_StillFires()
+    {
+        using var vt = new VirtualTime();
+        string? seen = "not fired";
+        s_flowing.Value = "created here";
+        ITimer timer;
+        using (ExecutionContext.SuppressFlow())
+        {
+            timer = vt.Clock.AsTimeProvider().CreateTimer(s => seen = s_flowing.Value + " " + (string?)s, "state", TimeSpan.FromMilliseconds(1), Timeout.InfiniteTimeSpan);
+        }
+
+        s_flowing.Value = null;
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(2));
+        timer.Dispose();
+
+        Assert.Equal(" state", seen); // no context captured: the callback runs in the timer thread's own, where nothing flows
+    }
+
+    [Fact]
+    public void BadArguments_AreRefusedWithTheirNameAndWhy()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+
+        var due = Assert.Throws<ArgumentOutOfRangeException>(() => time.CreateTimer(_ => { }, null, TimeSpan.FromMilliseconds(-2), Timeout.InfiniteTimeSpan));
+        Assert.Equal("dueTime", due.ParamName);
+        Assert.Contains("must be zero or more, or Timeout.InfiniteTimeSpan", due.Message, StringComparison.Ordinal);
+        Assert.Equal("period", Assert.Throws<ArgumentOutOfRangeException>(() => time.CreateTimer(_ => { }, null, TimeSpan.Zero, TimeSpan.FromTicks(-1))).ParamName);
+
+        var start = Assert.Throws<ArgumentException>(() => new DriveClockTimeProvider(DriveClock.RealTime, DateTimeOffset.UnixEpoch));
+        Assert.Equal("virtualUtcStart", start.ParamName);
+        Assert.Contains("a start time applies to a virtual clock only", start.Message, StringComparison.Ordinal);
+    }
 }
