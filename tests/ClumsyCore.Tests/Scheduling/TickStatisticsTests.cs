@@ -219,4 +219,104 @@ public sealed class TickStatisticsTests
         Assert.Equal(50_999, end.Lateness.MaxNs);
         Assert.Equal(109, end.MoveNextDuration.MaxNs);
     }
+
+    [Fact]
+    public void Histogram_AZeroAfterPositiveSamples_MakesTheMinimumZero()
+    {
+        var h = default(LatencyHistogram);
+        h.Record(500);
+        h.Record(40);
+        h.Record(0);
+
+        Assert.Equal(0, h.Summarize().MinNs);
+
+        var negative = default(LatencyHistogram);
+        negative.Record(7_000);
+        negative.Record(-3); // counts as 0
+        Assert.Equal(0, negative.Summarize().MinNs);
+        Assert.Equal(7_000, negative.Summarize().MaxNs);
+    }
+
+    [Fact]
+    public void Histogram_PercentilesOfExactSmallSamples_AreTheSamplesOfTheirRank()
+    {
+        var h = default(LatencyHistogram);
+        foreach (long v in new long[] { 30, 10, 20 })
+        {
+            h.Record(v); // below 32 ns every bucket is one value
+        }
+
+        LatencySummary s = h.Summarize();
+
+        Assert.Equal(20, s.P50Ns); // rank ceil(0.5 * 3) = 2
+        Assert.Equal(30, s.P99Ns); // rank ceil(0.99 * 3) = 3
+        Assert.Equal(30, s.P999Ns);
+        Assert.Equal(10, s.MinNs);
+        Assert.Equal(20.0, s.MeanNs, 9);
+    }
+
+    [Fact]
+    public void Histogram_LargeSamples_LandInTheirLogLinearBucket_AndAPercentileIsItsMiddle()
+    {
+        var h = default(LatencyHistogram);
+        foreach (long v in new long[] { 1_000, 1_500, 2_000 })
+        {
+            h.Record(v);
+        }
+
+        // 1,000 is in [512, 1024) in 32 steps of 16 ns: step 30, 992-1007; 1,500 and 2,000 in [1024, 2048) in steps of 32.
+        Assert.Equal([(992L, 1_007L, 1), (1_472L, 1_503L, 1), (1_984L, 2_015L, 1)], h.Buckets());
+        Assert.Equal(1_472 + ((1_503 - 1_472) / 2), h.Summarize().P50Ns);
+    }
+
+    [Fact]
+    public void Histogram_SamplesFrom2To40NsUp_ShareTheLastBuckets_WithinTheTable()
+    {
+        var h = default(LatencyHistogram);
+        h.Record(1L << 40); // the first bucket of the last power of two tracked
+        h.Record(1L << 50); // beyond it (a 13-day stall): the very last bucket, not past the table
+        h.Record(long.MaxValue);
+
+        const long Width = 1L << 35;
+        Assert.Equal([(1L << 40, (1L << 40) + Width - 1, 1), ((1L << 40) + (31 * Width), (1L << 41) - 1, 2)], h.Buckets());
+        LatencySummary s = h.Summarize();
+        Assert.Equal(3, s.Count);
+        Assert.Equal(1L << 40, s.MinNs);
+        Assert.Equal(long.MaxValue, s.MaxNs);
+    }
+
+    [Fact]
+    public void Recorder_Preallocated_RecordsLargeSamplesWithoutAllocating_ALazyOneAllocatesAtTheFirst()
+    {
+        var warm = new TickRecorder(1_000_000, preallocate: true);
+        warm.RecordTick(0, 5_000, 5_000);
+        warm.RecordTick(1, 5_000, 5_000); // first calls out of the way
+
+        var eager = new TickRecorder(1_000_000, preallocate: true);
+        long before = GC.GetAllocatedBytesForCurrentThread();
+        eager.RecordTick(0, 5_000, 5_000); // the first tick's MoveNext duration
+        eager.RecordTick(1, 5_000, 5_000); // and the next one's lateness
+        Assert.Equal(0, GC.GetAllocatedBytesForCurrentThread() - before);
+
+        var lazy = new TickRecorder(1_000_000, preallocate: false);
+        before = GC.GetAllocatedBytesForCurrentThread();
+        lazy.RecordTick(0, 5_000, 5_000);
+        lazy.RecordTick(1, 5_000, 5_000);
+        Assert.True(GC.GetAllocatedBytesForCurrentThread() - before > 0, "a lazy recorder allocates its buckets from 32 ns up at its first such sample");
+        Assert.Equal(eager.Snapshot(), lazy.Snapshot());
+    }
+
+    [Fact]
+    public void Recorder_Overruns_CountsThemAndTheSlotsTheyMissed()
+    {
+        var r = new TickRecorder(1_000_000, preallocate: false);
+        r.RecordOverrun(3);
+        r.RecordOverrun(0);
+        r.RecordOverrun(2);
+
+        DriveTaskStatistics s = r.Snapshot();
+
+        Assert.Equal(3, s.Overruns);
+        Assert.Equal(5, s.MissedSlots);
+    }
 }
