@@ -222,4 +222,14 @@ public sealed class MetricsTests
         Assert.Equal(tag, stop.Tags["clumsy.drivetask.stop_reason"]);
         Assert.Equal([1.0, -1.0], seen.Where(m => m.Instrument == "clumsy.drivetask.active").Select(m => m.Value));
     }
+
+    [Fact]
+    public void TheTagsOfATaskGivenNoName_NameItUnnamed_WithOrWithoutAPilot()
+    {
+        Assert.Equal([new KeyValuePair<string, object?>("clumsy.drivetask.name", "unnamed")], DriveTaskTelemetry.TagsFor(null, null));
+        Assert.Equal(
+            [new KeyValuePair<string, object?>("clumsy.pilot.name", "agv-1"), new KeyValuePair<string, object?>("clumsy.drivetask.name", "unnamed")],
+            DriveTaskTelemetry.TagsFor("agv-1", null));
+        Assert.Equal([new KeyValuePair<string, object?>("clumsy.drivetask.name", "to dock")], DriveTaskTelemetry.TagsFor(null, "to dock"));
+    }
 }
