@@ -1,0 +1,111 @@
+using System.Diagnostics;
+using System.Reflection;
+using System.Runtime.InteropServices;
+
+namespace ClumsyCore.Tests.Scheduling;
+
+/// <summary>The Linux system calls of the real-time clock and the loop threads, checked on a thread of their own.</summary>
+public sealed class LinuxNativeTests
+{
+    /// <summary>prctl's PR_GET_TIMERSLACK: returns the calling thread's timer slack, ns.</summary>
+    private const int PrGetTimerSlack = 30;
+
+    /// <summary>errno EAGAIN: the futex word did not hold the value expected.</summary>
+    private const int EAgain = 11;
+
+    /// <summary>errno ETIMEDOUT.</summary>
+    private const int ETimedOut = 110;
+
+    [Fact]
+    public void IsSupported_OnLinuxOnX64AndArm64_AndNowhereElse()
+    {
+        bool expected = OperatingSystem.IsLinux() && RuntimeInformation.ProcessArchitecture is Architecture.X64 or Architecture.Arm64;
+
+        Assert.Equal(expected, LinuxNative.IsSupported); // false would fall back to millisecond waits, silently
+    }
+
+    [Fact]
+    public void MonotonicNanoseconds_IsClockMonotonic_TheStopwatchsClockOnLinux()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        Assert.Equal(1_000_000_000, Stopwatch.Frequency); // .NET on Linux reads CLOCK_MONOTONIC in nanoseconds too
+        long before = Stopwatch.GetTimestamp();
+        long now = LinuxNative.MonotonicNanoseconds();
+        long after = Stopwatch.GetTimestamp();
+
+        Assert.InRange(now, before, after);
+    }
+
+    [Fact]
+    public void TrySetMinimalTimerSlack_SetsTheCallingThreadsSlackTo1ns()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        (bool set, int slack) = OnNewThread(() => (LinuxNative.TrySetMinimalTimerSlack(), GetTimerSlack()));
+
+        Assert.True(set);
+        Assert.Equal(1, slack);
+    }
+
+    [Fact]
+    public void TrySetThreadNice_ToALowerPriority_IsAlwaysGranted()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        Assert.True(OnNewThread(() => LinuxNative.TrySetThreadNice(19))); // any thread may lower its own priority
+    }
+
+    [Fact]
+    public void FutexWaitUntil_AndFutexWakeAll_AreTheFutexCallsTheKernelAnswers()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        // The methods take an int*; reflection passes the pinned word's address as an IntPtr, so no unsafe code here.
+        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
+        MethodInfo wakeAll = typeof(LinuxNative).GetMethod("FutexWakeAll")!;
+        int[] word = GC.AllocateArray<int>(1, pinned: true);
+        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+
+        word[0] = 1; // not the 0 expected: the kernel returns at once, whatever the deadline
+        wait.Invoke(null, [address, 0, long.MaxValue]);
+        Assert.Equal(EAgain, Marshal.GetLastPInvokeError());
+        wait.Invoke(null, [address, 0, LinuxNative.MonotonicNanoseconds() + VirtualTime.Ms(60_000)]);
+        Assert.Equal(EAgain, Marshal.GetLastPInvokeError());
+
+        word[0] = 0; // the value expected, and an absolute deadline already past: a timeout at once
+        wait.Invoke(null, [address, 0, LinuxNative.MonotonicNanoseconds() - 1]);
+        Assert.Equal(ETimedOut, Marshal.GetLastPInvokeError());
+
+        wakeAll.Invoke(null, [address]); // nobody sleeps on it: woken none, no error
+        Assert.Equal(0, Marshal.GetLastPInvokeError());
+    }
+
+    /// <summary>The calling thread's timer slack, ns.</summary>
+    internal static int GetTimerSlack() => Prctl(PrGetTimerSlack, 0, 0, 0, 0);
+
+    /// <summary>Runs <paramref name="body"/> on a thread of its own (whose priority it may change) and returns what it returned.</summary>
+    internal static T OnNewThread<T>(Func<T> body)
+    {
+        T result = default!;
+        var thread = new Thread(() => result = body()) { IsBackground = true, Name = "LinuxNativeTests" };
+        thread.Start();
+        Assert.True(thread.Join(TimeSpan.FromSeconds(30)), "the thread did not end");
+        return result;
+    }
+
+    [DllImport("libc", EntryPoint = "prctl")]
+    private static extern int Prctl(int option, nuint arg2, nuint arg3, nuint arg4, nuint arg5);
+}
