@@ -56,6 +56,8 @@ public sealed class ThreadTuningTests
         (GrantedPriority granted, int slack) = LinuxNativeTests.OnNewThread(() => (ThreadTuning.ApplyWatchdog(), LinuxNativeTests.GetTimerSlack()));
 
         Assert.Equal(expected, granted);
-        Assert.Equal(1, slack);
+
+        // 1 ns asked; a kernel that keeps no timer slack for real-time threads (Linux 6.7 and later) reports 0 for a SCHED_FIFO one.
+        Assert.True(slack == 1 || (granted == GrantedPriority.RealTime && slack == 0), $"timer slack {slack} ns with {granted}");
     }
 }
