@@ -207,10 +207,11 @@ public abstract class DriveClock
         return thread;
     }
 
-    /// <summary>Converts a duration to nanoseconds.</summary>
+    /// <summary>Converts a duration to nanoseconds, saturating: a duration beyond about ±292 years is <see cref="long.MaxValue"/> (or <see cref="long.MinValue"/>) nanoseconds, never a product that overflowed to the other sign.</summary>
     /// <param name="duration">The duration.</param>
     /// <returns>Nanoseconds.</returns>
-    public static long ToNanoseconds(TimeSpan duration) => duration.Ticks * 100;
+    public static long ToNanoseconds(TimeSpan duration) =>
+        duration.Ticks > long.MaxValue / 100 ? long.MaxValue : duration.Ticks < long.MinValue / 100 ? long.MinValue : duration.Ticks * 100;
 
     /// <summary>Converts nanoseconds to a duration (rounded down to 100 ns).</summary>
     /// <param name="nanoseconds">Nanoseconds.</param>

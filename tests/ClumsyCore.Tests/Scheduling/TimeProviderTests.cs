@@ -55,6 +55,23 @@ public sealed class TimeProviderTests
     }
 
     [Fact]
+    public void VirtualTimer_DueInTheFarFuture_DoesNotFire_AndDurationsSaturate()
+    {
+        // TimeSpan.MaxValue * 100 overflowed to -100 ns: a timer due "never" fired at once, and a wait that long returned at once.
+        Assert.Equal(long.MaxValue, DriveClock.ToNanoseconds(TimeSpan.MaxValue));
+        Assert.Equal(long.MinValue, DriveClock.ToNanoseconds(TimeSpan.MinValue));
+        Assert.Equal(long.MaxValue / 100 * 100, DriveClock.ToNanoseconds(TimeSpan.FromTicks(long.MaxValue / 100)));
+        Assert.Equal(1_500_000_000L, DriveClock.ToNanoseconds(TimeSpan.FromMilliseconds(1500)));
+
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        int fired = 0;
+        using ITimer timer = time.CreateTimer(_ => Interlocked.Increment(ref fired), null, TimeSpan.MaxValue, Timeout.InfiniteTimeSpan);
+        vt.Clock.Sleep(TimeSpan.FromDays(365));
+        Assert.Equal(0, Volatile.Read(ref fired));
+    }
+
+    [Fact]
     public void VirtualTimer_FiresWhenVirtualTimeReachesIt_OnItsOwnParticipatingThread_ThenTheThreadLeaves()
     {
         using var vt = new VirtualTime();
