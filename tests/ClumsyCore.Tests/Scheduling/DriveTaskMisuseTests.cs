@@ -582,34 +582,4 @@ public sealed class DriveTaskMisuseTests
 
         IEnumerator IEnumerable.GetEnumerator() => GetEnumerator();
     }
-
-    /// <summary>Yields <c>ticks</c> times; Dispose counts and rewinds, so it can be run again.</summary>
-    private sealed class CountingEnumerator(int ticks) : IEnumerator<bool>
-    {
-        private int _position;
-        private int _moveNexts;
-        private int _disposed;
-
-        public int MoveNexts => Volatile.Read(ref _moveNexts);
-
-        public int Disposed => Volatile.Read(ref _disposed);
-
-        public bool Current => true;
-
-        object IEnumerator.Current => Current;
-
-        public bool MoveNext()
-        {
-            Interlocked.Increment(ref _moveNexts);
-            return _position++ < ticks;
-        }
-
-        public void Reset() => _position = 0;
-
-        public void Dispose()
-        {
-            Interlocked.Increment(ref _disposed);
-            _position = 0;
-        }
-    }
 }

@@ -1,4 +1,3 @@
-using System.Collections;
 using ClumsyCore.Tests.Pilot;
 using Microsoft.Extensions.Logging;
 
@@ -119,7 +118,7 @@ public sealed class DriveTaskStartTests
         using var vt = new VirtualTime();
         var s = DriveTaskScheduler.Create(vt.Clock, name: "closing");
         var listener = new StartListener(vt.Clock) { WhenStarting = s.Dispose };
-        var movement = new OneEnumerator(ticks: 3);
+        var movement = new CountingEnumerator(ticks: 3);
         var options = new DriveTaskOptions { Clock = vt.Clock, Interval = TimeSpan.FromMilliseconds(20), Scheduler = s, Listener = listener, Name = "late" };
 
         var ex = Assert.Throws<ObjectDisposedException>(() => DriveTask.WaitDriveTaskBegin(movement, options));
@@ -182,39 +181,5 @@ public sealed class DriveTaskStartTests
         }
 
         public void OnEnded(DriveTask task) => Interlocked.Increment(ref _ended);
-    }
-
-    /// <summary>A sequence that hands out one enumerator, yielding <c>ticks</c> times a run; Dispose counts and rewinds it.</summary>
-    private sealed class OneEnumerator(int ticks) : IEnumerable<bool>, IEnumerator<bool>
-    {
-        private int _position;
-        private int _moveNexts;
-        private int _disposed;
-
-        public int MoveNexts => Volatile.Read(ref _moveNexts);
-
-        public int Disposed => Volatile.Read(ref _disposed);
-
-        public bool Current => true;
-
-        object IEnumerator.Current => Current;
-
-        public IEnumerator<bool> GetEnumerator() => this;
-
-        IEnumerator IEnumerable.GetEnumerator() => this;
-
-        public bool MoveNext()
-        {
-            Interlocked.Increment(ref _moveNexts);
-            return _position++ < ticks;
-        }
-
-        public void Reset() => _position = 0;
-
-        public void Dispose()
-        {
-            Interlocked.Increment(ref _disposed);
-            _position = 0;
-        }
     }
 }
