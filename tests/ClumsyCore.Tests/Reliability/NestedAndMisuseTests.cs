@@ -321,30 +321,4 @@ public sealed class NestedAndMisuseTests
 
         IEnumerator IEnumerable.GetEnumerator() => GetEnumerator();
     }
-
-    /// <summary>A condition whose <c>Current</c> throws from poll <paramref name="throwAfter"/> on.</summary>
-    private sealed class CurrentThrows(Exception ex, int throwAfter) : IEnumerable<bool>, IEnumerator<bool>
-    {
-        private int _polls;
-
-        public int Disposed { get; private set; }
-
-        public bool Current => _polls > throwAfter ? throw ex : false;
-
-        object IEnumerator.Current => Current;
-
-        public IEnumerator<bool> GetEnumerator() => this;
-
-        IEnumerator IEnumerable.GetEnumerator() => this;
-
-        public bool MoveNext()
-        {
-            _polls++;
-            return true;
-        }
-
-        public void Reset() => throw new NotSupportedException();
-
-        public void Dispose() => Disposed++;
-    }
 }

@@ -1,4 +1,3 @@
-using System.Collections;
 using System.Diagnostics.Metrics;
 using ClumsyCore.Tests.Pilot;
 using ClumsyCore.Tests.Reliability;
@@ -96,32 +95,6 @@ public sealed class DriveTaskEngineFailureTests
         for (int i = 0; i < n; i++)
         {
             yield return true;
-        }
-    }
-
-    /// <summary>A condition that never fires; its <c>Current</c> throws from poll <c>throwAfter</c> on (0-based).</summary>
-    private sealed class CurrentThrows(Exception ex, int throwAfter) : IEnumerable<bool>, IEnumerator<bool>
-    {
-        private int _polls = -1;
-
-        public bool Current => _polls >= throwAfter ? throw ex : false;
-
-        object IEnumerator.Current => Current;
-
-        public IEnumerator<bool> GetEnumerator() => this;
-
-        IEnumerator IEnumerable.GetEnumerator() => this;
-
-        public bool MoveNext()
-        {
-            _polls++;
-            return true;
-        }
-
-        public void Reset() => throw new NotSupportedException();
-
-        public void Dispose()
-        {
         }
     }
 }
