@@ -129,6 +129,41 @@ public sealed class MetricsTests
     }
 
     [Fact]
+    public void Lateness_IsRecordedForEveryTickButTheFirst_InSeconds_AsTheStartMinusTheDeadline()
+    {
+        // Tick 4 takes 50 ms of a 20 ms slot, so tick 5 starts late by a known amount on the virtual
+        // clock; every other tick starts on its deadline. The first tick has no deadline of its own
+        // (it runs at once), so it gives no lateness.
+        string taskName = "lateness-" + Guid.NewGuid().ToString("N");
+        using var recorder = new Recorder("clumsy.drivetask.name", taskName);
+        using var vt = new VirtualTime();
+        using var pilot = new TestPilot(vt.Clock, name: "lateness");
+        var options = new DriveTaskOptions { Interval = TimeSpan.FromMilliseconds(20), Name = taskName };
+
+        DriveTask task = DriveTask.WaitDriveTaskBegin(pilot.Bind(Drive(pilot, 10, vt.Clock, slowTick: 4)), options);
+        Assert.Equal(0, task.Wait());
+
+        double[] Lateness(Recorder r) => [.. r.Seen.Where(m => m.Instrument == "clumsy.drivetask.tick.lateness").Select(m => m.Value)];
+
+        // 11 ticks: 10 that yielded and the one whose MoveNext() ended the movement. On the virtual
+        // clock each starts on its deadline; after the overrun the task resumes at the next slot in
+        // phase, on time, so the overrun shows in the overrun count and not as lateness.
+        Assert.Equal(11, task.Statistics.Ticks);
+        Assert.Equal(Enumerable.Repeat(0.0, 10), Lateness(recorder));
+
+        // On the real clock a wake-up is a little late, never early: the figure is in seconds (not
+        // nanoseconds), and positive (start minus deadline, not the other way round or a sum).
+        string realName = "lateness-real-" + Guid.NewGuid().ToString("N");
+        using var real = new Recorder("clumsy.drivetask.name", realName);
+        using var realPilot = new TestPilot(DriveClock.RealTime, name: "lateness-real");
+        DriveTask.WaitDriveTask(realPilot.Bind(Drive(realPilot, 5, DriveClock.RealTime)), new DriveTaskOptions { Interval = TimeSpan.FromMilliseconds(2), Name = realName });
+        double[] late = Lateness(real);
+        Assert.Equal(5, late.Length);
+        Assert.All(late, v => Assert.InRange(v, 0, 1));
+        Assert.True(late.Max() > 0, "every wake-up on the real clock exactly on its nanosecond: " + string.Join(" ", late));
+    }
+
+    [Fact]
     public void AnUnnamedTaskIsTaggedUnnamed_AndATaskWithNoPilotHasNoPilotTag()
     {
         string pilotName = "metrics-" + Guid.NewGuid().ToString("N");
