@@ -319,4 +319,30 @@ public sealed class TickStatisticsTests
         Assert.Equal(3, s.Overruns);
         Assert.Equal(5, s.MissedSlots);
     }
+
+    [Fact]
+    public void Histogram_Empty_SummarisesToNoSamples_WithAMeanOf0_NotNaN()
+    {
+        var h = default(LatencyHistogram);
+
+        LatencySummary s = h.Summarize();
+
+        Assert.Equal(default, s);
+        Assert.Equal(0.0, s.MeanNs); // not 0 / 0
+        Assert.Equal("no samples", s.ToString());
+        Assert.Empty(h.Buckets());
+    }
+
+    [Fact]
+    public void Histogram_PreallocatedAfterSamples_KeepsThem()
+    {
+        var h = default(LatencyHistogram);
+        h.Record(1_000); // allocates the buckets from 32 ns up
+        h.Record(5);
+
+        h.Preallocate(); // already there: nothing to do, and nothing lost
+
+        Assert.Equal([(5L, 5L, 1), (992L, 1_007L, 1)], h.Buckets());
+        Assert.Equal(992 + ((1_007 - 992) / 2), h.Summarize().P99Ns); // the middle of the bucket of 1,000
+    }
 }
