@@ -280,4 +280,74 @@ public sealed class TimeProviderTests
         Assert.Equal("virtualUtcStart", start.ParamName);
         Assert.Contains("a start time applies to a virtual clock only", start.Message, StringComparison.Ordinal);
     }
+
+    [Fact]
+    public void ATimerDisposedWhileTheTimerThreadWaitsForIt_DoesNotKeepTheNextTimerOfThatInstantFromFiring()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var fired = new List<(string Name, long At)>();
+        ITimer first = time.CreateTimer(_ => fired.Add(("first", vt.Clock.Timestamp)), null, TimeSpan.FromMilliseconds(50), Timeout.InfiniteTimeSpan);
+        using ITimer second = time.CreateTimer(_ => fired.Add(("second", vt.Clock.Timestamp)), null, TimeSpan.FromMilliseconds(50), Timeout.InfiniteTimeSpan);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(10)); // the timer thread now waits for 50 ms
+
+        first.Dispose(); // wakes nobody: its entry stays queued, stale, ahead of the second's
+        Assert.Equal(1, time.PendingTimers);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(100));
+
+        Assert.Equal([("second", VirtualTime.Ms(50))], fired);
+    }
+
+    [Fact]
+    public void APeriodicTimerSetAgain_FiresBeforeATimerSetLaterForTheSameInstant()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        var fired = new List<(string Name, long At)>();
+        using ITimer periodic = time.CreateTimer(_ => fired.Add(("periodic", vt.Clock.Timestamp)), null, TimeSpan.FromMilliseconds(10), TimeSpan.FromMilliseconds(10));
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(15)); // it fired at 10 and was set again, at 10, for 20
+
+        using ITimer once = time.CreateTimer(_ => fired.Add(("once", vt.Clock.Timestamp)), null, TimeSpan.FromMilliseconds(5), Timeout.InfiniteTimeSpan); // set at 15, also for 20
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(10));
+
+        Assert.Equal([("periodic", VirtualTime.Ms(10)), ("periodic", VirtualTime.Ms(20)), ("once", VirtualTime.Ms(20))], fired);
+    }
+
+    [Fact]
+    public void ATimerNotSet_StartsNoTimerThread_NorASecondOneBesideTheRunningOne()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        int fired = 0;
+
+        using ITimer idle = time.CreateTimer(_ => fired++, null, Timeout.InfiniteTimeSpan, Timeout.InfiniteTimeSpan);
+        Assert.Equal(1, vt.Clock.ParticipantCount); // the test alone
+        Assert.Equal(0, time.PendingTimers);
+
+        using ITimer set = time.CreateTimer(_ => fired++, null, TimeSpan.FromSeconds(1), Timeout.InfiniteTimeSpan);
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(1)); // the timer thread runs and waits for 1 s
+        Assert.Equal(2, vt.Clock.ParticipantCount);
+        Assert.True(idle.Change(Timeout.InfiniteTimeSpan, TimeSpan.FromMilliseconds(5)));
+        Assert.Equal(2, vt.Clock.ParticipantCount);
+
+        vt.Clock.Sleep(TimeSpan.FromSeconds(2));
+        Assert.Equal(1, fired);
+        Assert.Equal(1, vt.Clock.ParticipantCount); // no timer pending: the thread has left
+    }
+
+    [Fact]
+    public void Change_RefusesABadDueTimeOrPeriod_WithItsName_AndLeavesTheTimerAsItWas()
+    {
+        using var vt = new VirtualTime();
+        DriveClockTimeProvider time = vt.Clock.AsTimeProvider();
+        int fired = 0;
+        using ITimer timer = time.CreateTimer(_ => fired++, null, TimeSpan.FromMilliseconds(10), Timeout.InfiniteTimeSpan);
+
+        Assert.Equal("dueTime", Assert.Throws<ArgumentOutOfRangeException>(() => timer.Change(TimeSpan.FromMilliseconds(-2), Timeout.InfiniteTimeSpan)).ParamName);
+        var period = Assert.Throws<ArgumentOutOfRangeException>(() => timer.Change(TimeSpan.Zero, TimeSpan.FromMilliseconds(-2)));
+        Assert.Equal("period", period.ParamName);
+
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(50));
+        Assert.Equal(1, fired); // once, at 10 ms, as it was set
+    }
 }
