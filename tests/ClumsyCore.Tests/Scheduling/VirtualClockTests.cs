@@ -382,6 +382,18 @@ public sealed class VirtualClockTests
         Assert.Equal(expected, DriveClock.SaturatingAdd(a, b));
     }
 
+    [Theory]
+    [InlineData(0, 0)]
+    [InlineData(-15, -1_500)]
+    [InlineData(long.MaxValue / 100, long.MaxValue / 100 * 100)] // the last tick that converts exactly
+    [InlineData((long.MaxValue / 100) + 1, long.MaxValue)] // and the first beyond it
+    [InlineData(long.MinValue / 100, long.MinValue / 100 * 100)]
+    [InlineData((long.MinValue / 100) - 1, long.MinValue)]
+    public void ToNanoseconds_IsTheTicksTimes100_SaturatingJustBeyondTheRange(long ticks, long expected)
+    {
+        Assert.Equal(expected, DriveClock.ToNanoseconds(TimeSpan.FromTicks(ticks)));
+    }
+
     [Fact]
     public void StartThread_StartsANamedBackgroundThread()
     {
@@ -508,6 +520,47 @@ public sealed class VirtualClockTests
         Assert.Equal(0, WaitersOf(signal));
         vt.Clock.Sleep(TimeSpan.FromMilliseconds(1)); // lets the woken waiter run and end
         JoinAll(waiter);
+    }
+
+    [Fact]
+    public void StartThread_RefusesANullNameOrBody_WithoutTakingPartInTheClock()
+    {
+        using var vt = new VirtualTime();
+
+        Assert.Equal("name", Assert.Throws<ArgumentNullException>(() => vt.Clock.StartThread(null!, () => { })).ParamName);
+        Assert.Equal("body", Assert.Throws<ArgumentNullException>(() => vt.Clock.StartThread("no body", null!)).ParamName);
+
+        Assert.Equal(1, vt.Clock.ParticipantCount); // only the test: no participant registered for a thread never started
+        vt.Clock.Sleep(TimeSpan.FromMilliseconds(1));
+        Assert.Equal(VirtualTime.Ms(1), vt.Clock.Timestamp);
+    }
+
+    [Fact]
+    public void AVisitorsWaits_DoNotUpsetTheRegistrationOrderOfTheParticipantsAfterThem()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual(); // the test thread is no participant: each of its waits is a visitor's
+        ClockSignal go = clock.CreateSignal();
+        var order = new System.Collections.Concurrent.ConcurrentQueue<string>();
+        long due = VirtualTime.Ms(100);
+        void Body(string name)
+        {
+            clock.Wait(go);
+            clock.WaitUntil(due, null); // both due at the same instant: registration order decides
+            order.Enqueue(name);
+        }
+
+        Thread a = clock.StartThread("a", () => Body("a"));
+        for (int i = 0; i < 3; i++)
+        {
+            clock.Sleep(TimeSpan.FromMilliseconds(1));
+        }
+
+        Thread b = clock.StartThread("b", () => Body("b"));
+        go.Set();
+        JoinAll(a, b);
+
+        Assert.Equal(["a", "b"], order);
+        Assert.Equal(due, clock.Timestamp);
     }
 
     /// <summary>How many participants a virtual signal holds as waiting for it (its private list: nothing public tells).</summary>
