@@ -523,16 +523,41 @@ public sealed class VirtualClockTests
     }
 
     [Fact]
-    public void StartThread_RefusesANullNameOrBody_WithoutTakingPartInTheClock()
+    public void StartThread_RefusesANullName_WithoutTakingPartInTheClock()
     {
         using var vt = new VirtualTime();
 
         Assert.Equal("name", Assert.Throws<ArgumentNullException>(() => vt.Clock.StartThread(null!, () => { })).ParamName);
-        Assert.Equal("body", Assert.Throws<ArgumentNullException>(() => vt.Clock.StartThread("no body", null!)).ParamName);
 
         Assert.Equal(1, vt.Clock.ParticipantCount); // only the test: no participant registered for a thread never started
         vt.Clock.Sleep(TimeSpan.FromMilliseconds(1));
         Assert.Equal(VirtualTime.Ms(1), vt.Clock.Timestamp);
+    }
+
+    [Fact]
+    public void StartThread_RefusesANullBody_AtTheCall_NotWithACrashOnTheNewThread()
+    {
+        VirtualClock clock = DriveClock.CreateVirtual();
+        var release = new ManualResetEventSlim();
+        Thread holder = clock.StartThread("holder", release.Wait); // holds the baton (busy outside the clock) until released
+        try
+        {
+            Assert.Equal("body", Assert.Throws<ArgumentNullException>(() => clock.StartThread("no body", null!)).ParamName);
+            Assert.Equal(1, clock.ParticipantCount); // the holder only
+        }
+        finally
+        {
+            if (clock.ParticipantCount == 1)
+            {
+                release.Set();
+                JoinAll(holder);
+                release.Dispose();
+            }
+
+            // Otherwise a thread with no body waits for the baton: handing it on would end the test host with a
+            // NullReferenceException on that thread, so the holder keeps it (a background thread, blocked on an
+            // event left undisposed).
+        }
     }
 
     [Fact]
