@@ -203,7 +203,9 @@ internal sealed class WorkAgenda
             return long.MaxValue;
         }
 
-        long patient = b.MinDeadline > long.MaxValue - _toleranceNs ? long.MaxValue - 1 : b.MinDeadline + _toleranceNs;
+        // Saturated below long.MaxValue, which means "nothing planned": a deadline up to the tolerance
+        // before the end of time still wakes the worker (at the last timestamp), and the sum cannot overflow.
+        long patient = b.MinDeadline >= long.MaxValue - _toleranceNs ? long.MaxValue - 1 : b.MinDeadline + _toleranceNs;
         return Math.Max(patient, b.MaxDeadline);
     }
 

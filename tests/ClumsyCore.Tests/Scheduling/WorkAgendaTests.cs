@@ -381,6 +381,19 @@ public sealed class WorkAgendaTests
     }
 
     [Fact]
+    public void With_a_tolerance_a_deadline_of_exactly_the_end_of_time_less_the_tolerance_still_runs()
+    {
+        // MinDeadline + tolerance is exactly long.MaxValue there: returned as it is, it meant "nothing planned" and the work never ran.
+        var (agenda, clock, log) = Make(toleranceNs: 400);
+        agenda.Schedule(new ScriptedWork("w", 1, log, clock, _ => DriveWork.Finished), long.MaxValue - 400);
+
+        Assert.Equal(long.MaxValue - 1, agenda.NextWake());
+        clock.Now = agenda.NextWake();
+        agenda.RunDue();
+        Assert.Equal([("w", long.MaxValue - 1)], log);
+    }
+
+    [Fact]
     public void HasTolerance_is_whether_the_tolerance_is_above_zero()
     {
         Assert.False(new WorkAgenda(() => 0, 0).HasTolerance);
