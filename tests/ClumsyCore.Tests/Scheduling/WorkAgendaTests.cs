@@ -394,6 +394,140 @@ public sealed class WorkAgendaTests
     }
 
     [Fact]
+    public void A_work_whose_run_says_idle_is_not_run_again_until_it_is_filed_again()
+    {
+        var (agenda, clock, log) = Make();
+        var w = new ScriptedWork("w", 1, log, clock, i => i == 0 ? DriveWork.Idle : DriveWork.Finished);
+        agenda.Schedule(w, 100);
+
+        clock.Now = 100;
+        agenda.RunDue();
+        Assert.Equal([("w", 100L)], log);
+        Assert.Equal(long.MaxValue, agenda.NextWake()); // idle: nothing planned
+
+        clock.Now = 1000;
+        agenda.RunDue();
+        Assert.Single(log);
+
+        agenda.Schedule(w, 1000); // woken
+        agenda.RunDue();
+        Assert.Equal([("w", 100L), ("w", 1000L)], log);
+        Assert.True(w.IsFinished);
+    }
+
+    [Fact]
+    public void Works_due_at_one_instant_filed_in_falling_sort_key_order_run_by_sort_key()
+    {
+        var (agenda, clock, log) = Make();
+        foreach (int key in new[] { 3, 2, 1 })
+        {
+            agenda.Schedule(new ScriptedWork($"w{key}", key, log, clock, _ => DriveWork.Finished), 50);
+        }
+
+        clock.Now = 50;
+        agenda.RunDue();
+
+        Assert.Equal(["w1", "w2", "w3"], log.Select(e => e.Name));
+    }
+
+    [Fact]
+    public void A_work_filed_for_an_instant_after_one_for_another_instant_joins_the_first_works_of_its_own_instant_in_sort_key_order()
+    {
+        // a (key 2) and c (key 1) are due at 100, b at 200 is filed in between: c must join a's bucket, and run first.
+        var (agenda, clock, log) = Make();
+        agenda.Schedule(new ScriptedWork("a", 2, log, clock, _ => DriveWork.Finished), 100);
+        agenda.Schedule(new ScriptedWork("b", 3, log, clock, _ => DriveWork.Finished), 200);
+        agenda.Schedule(new ScriptedWork("c", 1, log, clock, _ => DriveWork.Finished), 100);
+
+        clock.Now = 100;
+        agenda.RunDue();
+        Assert.Equal([("c", 100L), ("a", 100L)], log);
+        Assert.Equal(200, agenda.NextWake());
+    }
+
+    [Fact]
+    public void A_new_work_filed_at_the_instant_a_refiled_bucket_waits_for_joins_it_in_sort_key_order()
+    {
+        // a (key 2) runs at 100 and comes back at 200: its bucket is filed again under 200. b (key 1), new, is due at 200 too.
+        var (agenda, clock, log) = Make();
+        agenda.Schedule(new ScriptedWork("a", 2, log, clock, i => i == 0 ? 200 : DriveWork.Finished), 100);
+        clock.Now = 100;
+        agenda.RunDue();
+        agenda.Schedule(new ScriptedWork("b", 1, log, clock, _ => DriveWork.Finished), 200);
+
+        clock.Now = 200;
+        agenda.RunDue();
+        Assert.Equal([("a", 100L), ("b", 200L), ("a", 200L)], log);
+    }
+
+    [Fact]
+    public void A_bucket_reused_for_another_instant_takes_no_work_due_at_its_old_one()
+    {
+        // a's bucket (100) is emptied and reused for b (300); c, due at 100 again, must not join b's bucket and wait for 300.
+        var (agenda, clock, log) = Make();
+        agenda.Schedule(new ScriptedWork("a", 1, log, clock, _ => DriveWork.Finished), 100);
+        clock.Now = 100;
+        agenda.RunDue();
+        agenda.Schedule(new ScriptedWork("b", 2, log, clock, _ => DriveWork.Finished), 300);
+        agenda.Schedule(new ScriptedWork("c", 3, log, clock, _ => DriveWork.Finished), 100);
+
+        Assert.Equal(100, agenda.NextWake());
+        agenda.RunDue();
+        Assert.Equal([("a", 100L), ("c", 100L)], log);
+
+        clock.Now = 300;
+        agenda.RunDue();
+        Assert.Equal([("a", 100L), ("c", 100L), ("b", 300L)], log);
+    }
+
+    [Fact]
+    public void With_a_tolerance_a_bucket_reused_for_a_later_window_forgets_the_deadlines_it_held()
+    {
+        // a's bucket is emptied at 1400 and reused for b at 5000: b's wake-up is its own deadline + the tolerance, not a's.
+        var (agenda, clock, log) = Make(toleranceNs: 400);
+        agenda.Schedule(new ScriptedWork("a", 1, log, clock, _ => DriveWork.Finished), 1000);
+        clock.Now = 1400;
+        agenda.RunDue();
+        agenda.Schedule(new ScriptedWork("b", 2, log, clock, _ => DriveWork.Finished), 5000);
+
+        Assert.Equal(5400, agenda.NextWake());
+    }
+
+    [Fact]
+    public void A_work_that_comes_back_due_at_time_zero_is_not_held_back_by_a_later_work_of_its_bucket()
+    {
+        // Both run at 0; a is due again at once (at 0), b at 10. a must run again now, not wait in a bucket for b's 10.
+        var (agenda, clock, log) = Make();
+        agenda.Schedule(new ScriptedWork("a", 1, log, clock, i => i == 0 ? 0 : DriveWork.Finished), 0);
+        agenda.Schedule(new ScriptedWork("b", 2, log, clock, i => i == 0 ? 10 : DriveWork.Finished), 0);
+
+        agenda.RunDue();
+        Assert.Equal([("a", 0L), ("b", 0L), ("a", 0L)], log);
+        Assert.Equal(10, agenda.NextWake());
+    }
+
+    [Fact]
+    public void A_new_work_replanned_as_finished_is_marked_so_and_not_filed()
+    {
+        // The worker files what a new work's Replan says: Finished files nothing, so the worker has nothing to wake for.
+        var (agenda, clock, log) = Make();
+        var w = new ScriptedWork("w", 1, log, clock, _ => DriveWork.Finished);
+        agenda.Reschedule(w, DriveWork.Finished);
+
+        Assert.True(w.IsFinished);
+        Assert.Equal(long.MaxValue, agenda.NextWake());
+        agenda.RunDue();
+        Assert.Empty(log);
+    }
+
+    [Fact]
+    public void A_null_clock_is_refused()
+    {
+        var ex = Assert.Throws<ArgumentNullException>(() => new WorkAgenda(null!, 0));
+        Assert.Equal("now", ex.ParamName);
+    }
+
+    [Fact]
     public void HasTolerance_is_whether_the_tolerance_is_above_zero()
     {
         Assert.False(new WorkAgenda(() => 0, 0).HasTolerance);
