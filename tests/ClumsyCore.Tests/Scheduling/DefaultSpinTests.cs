@@ -27,6 +27,7 @@ public sealed class DefaultSpinTests
             Spin = spinUs is double us ? TimeSpan.FromMicroseconds(us) : null,
         };
 
+        bool adaptive = LoopSpin.Adaptive;
         LoopSpin.Adaptive = false; // the start value, not what earlier tasks of this process were advised
         try
         {
@@ -37,7 +38,7 @@ public sealed class DefaultSpinTests
         }
         finally
         {
-            LoopSpin.Adaptive = true;
+            LoopSpin.Adaptive = adaptive; // put back, not forced to true: a wrong default stays visible
         }
     }
 
@@ -76,6 +77,7 @@ public sealed class DefaultSpinTests
 
         var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) };
         var tasks = new List<DriveTask>();
+        bool adaptive = LoopSpin.Adaptive;
         LoopSpin.Adaptive = false; // the spins stay as granted at the start, however slowly this test runs
         try
         {
@@ -98,7 +100,7 @@ public sealed class DefaultSpinTests
         {
             StopAll(tasks);
 
-            LoopSpin.Adaptive = true;
+            LoopSpin.Adaptive = adaptive; // put back, not forced to true: a wrong default stays visible
         }
 
         Assert.Equal(0, LoopSpin.InUsePpm);
@@ -110,6 +112,7 @@ public sealed class DefaultSpinTests
         Assert.Equal(0, LoopSpin.InUsePpm);
         var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20) };
         var tasks = new List<DriveTask>();
+        bool adaptive = LoopSpin.Adaptive;
         LoopSpin.Adaptive = false; // only this test applies advice
         try
         {
@@ -136,7 +139,7 @@ public sealed class DefaultSpinTests
         {
             StopAll(tasks);
 
-            LoopSpin.Adaptive = true;
+            LoopSpin.Adaptive = adaptive; // put back, not forced to true: a wrong default stays visible
         }
 
         Assert.Equal(0, LoopSpin.InUsePpm); // every adapted share came back
@@ -207,6 +210,7 @@ public sealed class DefaultSpinTests
     public void A_default_spin_follows_the_advice_of_its_wake_ups_and_the_process_remembers_it()
     {
         Assert.Equal(0, LoopSpin.InUsePpm);
+        Assert.True(LoopSpin.Adaptive); // the default: only the budget's own tests turn it off, and they put it back
         long saved = LoopSpin.LastAdviceNs;
         LoopSpin.LastAdviceNs = 0;
         LoopSpin spin = LoopSpin.Default(TimeSpan.FromMilliseconds(20));
@@ -291,6 +295,7 @@ public sealed class DefaultSpinTests
     {
         Assert.Equal(0, LoopSpin.InUsePpm);
         var spins = new List<LoopSpin>();
+        bool adaptive = LoopSpin.Adaptive;
         LoopSpin.Adaptive = false; // the start values, not what earlier tasks of this process were advised
         try
         {
@@ -322,7 +327,7 @@ public sealed class DefaultSpinTests
         finally
         {
             spins.ForEach(s => s.Return());
-            LoopSpin.Adaptive = true;
+            LoopSpin.Adaptive = adaptive; // put back, not forced to true: a wrong default stays visible
         }
 
         Assert.Equal(0, LoopSpin.InUsePpm);
@@ -334,6 +339,7 @@ public sealed class DefaultSpinTests
         Assert.Equal(0, LoopSpin.InUsePpm);
         long saved = LoopSpin.LastAdviceNs;
         LoopSpin.LastAdviceNs = 80_000;
+        bool adaptive = LoopSpin.Adaptive;
         LoopSpin.Adaptive = false;
         LoopSpin spin = LoopSpin.Default(TimeSpan.FromMilliseconds(20));
         try
@@ -344,7 +350,7 @@ public sealed class DefaultSpinTests
         finally
         {
             spin.Return();
-            LoopSpin.Adaptive = true;
+            LoopSpin.Adaptive = adaptive; // put back, not forced to true: a wrong default stays visible
             LoopSpin.LastAdviceNs = saved;
         }
 
