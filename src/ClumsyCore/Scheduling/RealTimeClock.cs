@@ -9,7 +9,8 @@ namespace ClumsyCore;
 /// </summary>
 /// <remarks>
 /// Off Linux it falls back to <see cref="Stopwatch"/> and millisecond event waits followed by a
-/// spin, which is correct but coarser.
+/// spin, which is correct but coarser. Tests run that fallback on Linux too, through
+/// <see cref="RealTimeClock(TimeSpan, bool)"/>.
 /// </remarks>
 internal sealed unsafe class RealTimeClock : DriveClock
 {
@@ -26,14 +27,28 @@ internal sealed unsafe class RealTimeClock : DriveClock
     /// <summary>How long before a deadline to stop sleeping and spin.</summary>
     private readonly TimeSpan _spin;
 
+    /// <summary>Whether this clock uses the Linux calls (<see cref="LinuxNative.IsSupported"/>) or the portable fallback.</summary>
+    private readonly bool _native;
+
     public RealTimeClock(TimeSpan spin)
+        : this(spin, LinuxNative.IsSupported)
+    {
+    }
+
+    /// <summary>
+    /// A clock that uses the Linux calls only where <paramref name="native"/> is true: false runs the portable
+    /// fallback (<see cref="Stopwatch"/>, event waits) even on Linux, so that tests can run it there. True where
+    /// <see cref="LinuxNative.IsSupported"/> is false would call what is not there.
+    /// </summary>
+    internal RealTimeClock(TimeSpan spin, bool native)
     {
         _spin = spin;
         _spinNs = ToNanoseconds(spin);
+        _native = native;
     }
 
     /// <inheritdoc/>
-    public override long Timestamp => LinuxNative.IsSupported
+    public override long Timestamp => _native
         ? LinuxNative.MonotonicNanoseconds()
         : (long)(Stopwatch.GetTimestamp() * (1_000_000_000.0 / Stopwatch.Frequency));
 
@@ -112,7 +127,7 @@ internal sealed unsafe class RealTimeClock : DriveClock
     /// <summary>Sleeps until about <paramref name="until"/> or until the signal is set; may return early.</summary>
     private void SleepUntil(long until, RealTimeSignal? s)
     {
-        if (LinuxNative.IsSupported)
+        if (_native)
         {
             int[] word = s?.Word ?? (t_idleWord ??= GC.AllocateArray<int>(1, pinned: true));
             fixed (int* p = word)
@@ -147,11 +162,16 @@ internal sealed unsafe class RealTimeClock : DriveClock
     /// <summary>A signal backed by a pinned futex word (and a managed event off Linux).</summary>
     private sealed class RealTimeSignal : ClockSignal
     {
+        /// <summary>Whether the clock uses the futex calls (else the fallback event).</summary>
+        private readonly bool _native;
+
         public RealTimeSignal(RealTimeClock clock)
             : base(clock)
         {
+            _native = clock._native;
+
             // Made before anyone can wait or set, so no wake-up can be lost between the two.
-            Fallback = LinuxNative.IsSupported ? null! : new ManualResetEventSlim(false);
+            Fallback = _native ? null! : new ManualResetEventSlim(false);
         }
 
         /// <summary>The futex word: 1 when set. Pinned, so its address is stable.</summary>
@@ -169,7 +189,7 @@ internal sealed unsafe class RealTimeClock : DriveClock
                 return;
             }
 
-            if (LinuxNative.IsSupported)
+            if (_native)
             {
                 fixed (int* p = Word)
                 {
@@ -185,7 +205,7 @@ internal sealed unsafe class RealTimeClock : DriveClock
         private protected override void ResetCore()
         {
             Volatile.Write(ref Word[0], 0);
-            if (!LinuxNative.IsSupported)
+            if (!_native)
             {
                 Fallback.Reset();
             }

@@ -147,6 +147,7 @@ public sealed class DefaultSpinTests
     {
         Assert.Equal(DriveThreadPriority.RealTime, new DriveTaskOptions().Priority);
         int before = ThreadTuning.FifoLoops; // a thread another test left blocked (on purpose) may hold a place
+        bool mayFifo = LinuxNative.IsSupported && LinuxNativeTests.OnNewThread(() => LinuxNative.TrySetThreadFifo(ThreadTuning.LoopFifoPriority));
         var options = new DriveTaskOptions { Clock = DriveClock.RealTime, Interval = TimeSpan.FromMilliseconds(20), Spin = TimeSpan.Zero };
         var tasks = new List<DriveTask>();
         try
@@ -160,6 +161,7 @@ public sealed class DefaultSpinTests
             GrantedPriority[] granted = [.. tasks.Select(t => t.Statistics.Priority)];
             int fifo = granted.Count(g => g == GrantedPriority.RealTime);
             Assert.Equal(before + fifo, ThreadTuning.FifoLoops);
+            Assert.Equal(mayFifo && before < ThreadTuning.MaxFifoLoops, fifo > 0); // where the process may have SCHED_FIFO, loops get it
             if (fifo > 0)
             {
                 // The process may have SCHED_FIFO: the first ones got it up to 32 in all, the rest fell back to a nice value, and say so.

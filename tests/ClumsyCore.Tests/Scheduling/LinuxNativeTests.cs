@@ -93,6 +93,105 @@ public sealed class LinuxNativeTests
         Assert.Equal(0, Marshal.GetLastPInvokeError());
     }
 
+    [Fact]
+    public void FutexWaitUntil_WithoutADeadline_SleepsWithNoTimeout_AndAWakeReturnsIt_TheWordUnchanged()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
+        int[] word = GC.AllocateArray<int>(1, pinned: true);
+        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        var waiter = new Waiter(() =>
+        {
+            wait.Invoke(null, [address, 0, long.MaxValue]);
+            return Marshal.GetLastPInvokeError() == 0;
+        });
+        try
+        {
+            Assert.True(KernelView.AwaitFutexWait(waiter.Tid, address), "never seen asleep on the word");
+            Assert.Equal(0UL, KernelView.BlockedIn(waiter.Tid)!.Value.Args[3]); // no timeout
+            Assert.Equal(1, KernelView.FutexWake(address, 1)); // the word still 0: a wake alone returns it; the caller re-checks
+
+            Assert.True(waiter.Result(TimeSpan.FromSeconds(10)), "woken, it did not say 0"); // and it does not sleep again by itself
+        }
+        finally
+        {
+            for (int i = 0; i < 1000 && !waiter.Ended; i++)
+            {
+                KernelView.FutexWake(address, int.MaxValue); // a wait that slept again must not outlive the test
+                Thread.Sleep(1);
+            }
+        }
+    }
+
+    [Fact]
+    public void FutexWaitUntil_ToADeadlineAhead_SleepsUntilThen_AndTimesOut()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
+        int[] word = GC.AllocateArray<int>(1, pinned: true);
+        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        long deadline = LinuxNative.MonotonicNanoseconds() + VirtualTime.Ms(1500); // seconds and nanoseconds both count
+        long end = 0;
+        int errno = 0;
+        var waiter = new Waiter(() =>
+        {
+            wait.Invoke(null, [address, 0, deadline]);
+            errno = Marshal.GetLastPInvokeError();
+            end = LinuxNative.MonotonicNanoseconds();
+            return true;
+        });
+
+        Assert.True(KernelView.AwaitFutexWait(waiter.Tid, address), "never seen asleep on the word");
+        Assert.NotEqual(0UL, KernelView.BlockedIn(waiter.Tid)!.Value.Args[3]); // a timeout
+        Assert.True(waiter.Result());
+
+        Assert.Equal(ETimedOut, errno);
+        Assert.True(end >= deadline, $"timed out {deadline - end} ns before the deadline");
+    }
+
+    [Fact]
+    public void FutexWakeAll_WakesEveryThreadSleepingOnTheWord()
+    {
+        if (!LinuxNative.IsSupported)
+        {
+            return;
+        }
+
+        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
+        MethodInfo wakeAll = typeof(LinuxNative).GetMethod("FutexWakeAll")!;
+        int[] word = GC.AllocateArray<int>(1, pinned: true);
+        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        Waiter[] waiters = [.. Enumerable.Range(0, 3).Select(_ => new Waiter(() =>
+        {
+            wait.Invoke(null, [address, 0, long.MaxValue]);
+            return true;
+        }))];
+        try
+        {
+            Assert.All(waiters, w => Assert.True(KernelView.AwaitFutexWait(w.Tid, address), "never seen asleep on the word"));
+
+            wakeAll.Invoke(null, [address]);
+
+            Assert.All(waiters, w => Assert.True(w.Result(TimeSpan.FromSeconds(10))));
+        }
+        finally
+        {
+            for (int i = 0; i < 1000 && waiters.Any(w => !w.Ended); i++)
+            {
+                KernelView.FutexWake(address, int.MaxValue);
+                Thread.Sleep(1);
+            }
+        }
+    }
+
     /// <summary>The calling thread's timer slack, ns.</summary>
     internal static int GetTimerSlack() => Prctl(PrGetTimerSlack, 0, 0, 0, 0);
 
