@@ -43,9 +43,15 @@ internal static class ThreadTuning
     /// <summary>Applies <paramref name="asked"/> to the calling loop thread; never throws.</summary>
     /// <param name="asked">What the task or scheduler asks for.</param>
     /// <returns>What was granted; pass it to <see cref="Release"/> when the thread ends.</returns>
-    public static GrantedPriority Apply(DriveThreadPriority asked)
+    public static GrantedPriority Apply(DriveThreadPriority asked) => ApplyAs(asked, LinuxNative.IsSupported);
+
+    /// <summary>
+    /// As <see cref="Apply(DriveThreadPriority)"/>, with the Linux calls only where <paramref name="native"/> is true:
+    /// false takes the portable path (.NET thread priorities) even on Linux, so that tests can run it there.
+    /// </summary>
+    internal static GrantedPriority ApplyAs(DriveThreadPriority asked, bool native)
     {
-        if (!LinuxNative.IsSupported)
+        if (!native)
         {
             try
             {
@@ -108,11 +114,14 @@ internal static class ThreadTuning
 
     /// <summary>Raises the calling watchdog thread above every loop; never throws.</summary>
     /// <returns>What was granted.</returns>
-    public static GrantedPriority ApplyWatchdog()
+    public static GrantedPriority ApplyWatchdog() => ApplyWatchdogAs(LinuxNative.IsSupported);
+
+    /// <summary>As <see cref="ApplyWatchdog()"/>; <paramref name="native"/> false takes the portable path even on Linux, for tests.</summary>
+    internal static GrantedPriority ApplyWatchdogAs(bool native)
     {
-        if (!LinuxNative.IsSupported)
+        if (!native)
         {
-            return Apply(DriveThreadPriority.Raised);
+            return ApplyAs(DriveThreadPriority.Raised, native: false);
         }
 
         try

@@ -143,4 +143,28 @@ public sealed class ThreadTuningTests
             Assert.Equal(mayRaise ? GrantedPriority.Raised : GrantedPriority.Refused, LinuxNativeTests.OnNewThread(ThreadTuning.ApplyWatchdog));
         }
     }
+
+    [Theory]
+    [InlineData(DriveThreadPriority.Normal, GrantedPriority.Normal, ThreadPriority.Normal)]
+    [InlineData(DriveThreadPriority.Raised, GrantedPriority.Raised, ThreadPriority.AboveNormal)]
+    [InlineData(DriveThreadPriority.RealTime, GrantedPriority.Raised, ThreadPriority.AboveNormal)]
+    public void Off_Linux_Apply_SetsTheThreadsDotNetPriority_AndTakesNoFifoPlace(DriveThreadPriority asked, GrantedPriority expected, ThreadPriority priority)
+    {
+        int before = ThreadTuning.FifoLoops;
+
+        (GrantedPriority granted, ThreadPriority set) = LinuxNativeTests.OnNewThread(() => (ThreadTuning.ApplyAs(asked, native: false), Thread.CurrentThread.Priority));
+
+        Assert.Equal(expected, granted);
+        Assert.Equal(priority, set);
+        Assert.Equal(before, ThreadTuning.FifoLoops);
+    }
+
+    [Fact]
+    public void Off_Linux_the_watchdog_is_raised_like_a_loop()
+    {
+        (GrantedPriority granted, ThreadPriority set) = LinuxNativeTests.OnNewThread(() => (ThreadTuning.ApplyWatchdogAs(native: false), Thread.CurrentThread.Priority));
+
+        Assert.Equal(GrantedPriority.Raised, granted);
+        Assert.Equal(ThreadPriority.AboveNormal, set);
+    }
 }
