@@ -119,6 +119,8 @@ public sealed class ThreadTuningTests
         int before = ThreadTuning.FifoLoops;
 
         // RLIMIT_NICE 35 lets a thread go down to nice -15 without CAP_SYS_NICE; SCHED_FIFO stays refused (RLIMIT_RTPRIO).
+        // Raising the hard limit needs CAP_SYS_RESOURCE: a root process run without CAP_SYS_NICE has it (setpriv drops only
+        // that one), a machine that grants neither does not, and there only the branch below runs.
         bool limited = KernelView.WithNiceLimit(35, () =>
         {
             (GrantedPriority watchdog, int watchdogNice, (int Policy, int Priority) watchdogScheduling) =
