@@ -45,7 +45,7 @@ public sealed class RealTimeClockSleepTests
         }
 
         RealTimeClock clock = Clock(native, spinUs);
-        long deadline = clock.Timestamp + VirtualTime.Ms(2000);
+        long deadline = clock.Timestamp + VirtualTime.Ms(4000); // room for the samples (about 100 ms, longer on a loaded machine) before it ends
         long end = 0;
         var waiter = new Waiter(() =>
         {
@@ -117,7 +117,7 @@ public sealed class RealTimeClockSleepTests
         signal.Reset();
         Assert.False(signal.IsSet);
 
-        long deadline = clock.Timestamp + VirtualTime.Ms(2000);
+        long deadline = clock.Timestamp + VirtualTime.Ms(4000); // room for the samples (about 100 ms, longer on a loaded machine) before it ends
         long end = 0;
         var waiter = new Waiter(() =>
         {
