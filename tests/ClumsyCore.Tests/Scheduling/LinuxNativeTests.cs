@@ -73,11 +73,7 @@ public sealed class LinuxNativeTests
             return;
         }
 
-        // The methods take an int*; reflection passes the pinned word's address as an IntPtr, so no unsafe code here.
-        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
-        MethodInfo wakeAll = typeof(LinuxNative).GetMethod("FutexWakeAll")!;
-        int[] word = GC.AllocateArray<int>(1, pinned: true);
-        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        (MethodInfo wait, MethodInfo wakeAll, int[] word, IntPtr address) = FutexCalls();
 
         word[0] = 1; // not the 0 expected: the kernel returns at once, whatever the deadline
         wait.Invoke(null, [address, 0, long.MaxValue]);
@@ -101,9 +97,7 @@ public sealed class LinuxNativeTests
             return;
         }
 
-        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
-        int[] word = GC.AllocateArray<int>(1, pinned: true);
-        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        (MethodInfo wait, _, int[] word, IntPtr address) = FutexCalls();
         var waiter = new Waiter(() =>
         {
             wait.Invoke(null, [address, 0, long.MaxValue]);
@@ -135,9 +129,7 @@ public sealed class LinuxNativeTests
             return;
         }
 
-        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
-        int[] word = GC.AllocateArray<int>(1, pinned: true);
-        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        (MethodInfo wait, _, int[] word, IntPtr address) = FutexCalls();
         long deadline = LinuxNative.MonotonicNanoseconds() + VirtualTime.Ms(1500); // seconds and nanoseconds both count
         long end = 0;
         int errno = 0;
@@ -165,10 +157,7 @@ public sealed class LinuxNativeTests
             return;
         }
 
-        MethodInfo wait = typeof(LinuxNative).GetMethod("FutexWaitUntil")!;
-        MethodInfo wakeAll = typeof(LinuxNative).GetMethod("FutexWakeAll")!;
-        int[] word = GC.AllocateArray<int>(1, pinned: true);
-        IntPtr address = Marshal.UnsafeAddrOfPinnedArrayElement(word, 0);
+        (MethodInfo wait, MethodInfo wakeAll, int[] word, IntPtr address) = FutexCalls();
         Waiter[] waiters = [.. Enumerable.Range(0, 3).Select(_ => new Waiter(() =>
         {
             wait.Invoke(null, [address, 0, long.MaxValue]);
@@ -207,4 +196,18 @@ public sealed class LinuxNativeTests
 
     [DllImport("libc", EntryPoint = "prctl")]
     private static extern int Prctl(int option, nuint arg2, nuint arg3, nuint arg4, nuint arg5);
+
+    /// <summary>
+    /// LinuxNative's futex calls, which take an int*: reflection passes the address of a pinned word
+    /// as an IntPtr, so no unsafe code is needed here. Returns a new word (0) and its address.
+    /// </summary>
+    private static (MethodInfo Wait, MethodInfo WakeAll, int[] Word, IntPtr Address) FutexCalls()
+    {
+        int[] word = GC.AllocateArray<int>(1, pinned: true);
+        return (
+            typeof(LinuxNative).GetMethod("FutexWaitUntil")!,
+            typeof(LinuxNative).GetMethod("FutexWakeAll")!,
+            word,
+            Marshal.UnsafeAddrOfPinnedArrayElement(word, 0));
+    }
 }
