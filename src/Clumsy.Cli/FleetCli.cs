@@ -171,6 +171,15 @@ internal static class FleetCli
             output.WriteLine("stopped while starting; every vehicle that was started is OFFLINE.");
             return 0;
         }
+        catch (Exception ex) when (ex is not OperationCanceledException && stop.IsCancellationRequested)
+        {
+            // The stop came while the last vehicles were connecting, and the client reported it as a
+            // failure of its own (not as a cancellation): it is still the stop that was asked for, and
+            // what had started has been disposed in the same way.
+            output.WriteLine("stopped while starting; every vehicle that was started is OFFLINE.");
+            error.WriteLine($"fleet: while stopping: {ex.Message}");
+            return 0;
+        }
         catch (Exception ex) when (ex is not OperationCanceledException)
         {
             error.WriteLine($"fleet: could not start: {ex.Message}");

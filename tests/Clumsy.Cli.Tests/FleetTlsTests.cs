@@ -37,7 +37,8 @@ public sealed class FleetTlsTests : IDisposable
             await using Observer observer = await Observer.ConnectAsync(master, "uagv/v2/Clumsy/sim1/connection");
             await observer.WaitFor(s => (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "ONLINE", 60);
             await stop.CancelAsync();
-            Assert.Equal(0, await run.WaitAsync(TimeSpan.FromSeconds(60)));
+            int exit = await run.WaitAsync(TimeSpan.FromSeconds(60));
+            Assert.True(exit == 0, $"exit {exit}: {error}");
             await observer.WaitFor(s => (string?)JsonNode.Parse(s.Payload)!["connectionState"] == "OFFLINE", 30);
         }
         finally
