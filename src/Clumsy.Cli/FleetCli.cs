@@ -164,20 +164,17 @@ internal static class FleetCli
         {
             host = FleetHost.StartAsync(options, stop.Token).GetAwaiter().GetResult();
         }
-        catch (OperationCanceledException) when (stop.IsCancellationRequested)
+        catch (Exception ex) when (stop.IsCancellationRequested)
         {
             // Ctrl-C or SIGTERM while the vehicles were still connecting: what had started has been
-            // disposed (OFFLINE for each vehicle that was ONLINE); a stop asked for is not a failure.
+            // disposed (OFFLINE for each vehicle that was ONLINE); a stop asked for is not a failure,
+            // even where the MQTT client reported it as a failure of its own rather than a cancellation.
             output.WriteLine("stopped while starting; every vehicle that was started is OFFLINE.");
-            return 0;
-        }
-        catch (Exception ex) when (ex is not OperationCanceledException && stop.IsCancellationRequested)
-        {
-            // The stop came while the last vehicles were connecting, and the client reported it as a
-            // failure of its own (not as a cancellation): it is still the stop that was asked for, and
-            // what had started has been disposed in the same way.
-            output.WriteLine("stopped while starting; every vehicle that was started is OFFLINE.");
-            error.WriteLine($"fleet: while stopping: {ex.Message}");
+            if (ex is not OperationCanceledException)
+            {
+                error.WriteLine($"fleet: while stopping: {ex.Message}");
+            }
+
             return 0;
         }
         catch (Exception ex) when (ex is not OperationCanceledException)

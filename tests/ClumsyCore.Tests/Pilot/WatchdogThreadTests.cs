@@ -1,5 +1,4 @@
 using System.Globalization;
-using System.Runtime.InteropServices;
 using ClumsyCore.Tests.Scheduling;
 
 namespace ClumsyCore.Tests.Pilot;
@@ -12,7 +11,6 @@ namespace ClumsyCore.Tests.Pilot;
 [Collection(DefaultSpinGroup.Name)]
 public sealed class WatchdogThreadTests
 {
-    private const int PrSetTimerSlack = 29;
     private const int DefaultSlackNs = 50_000;
 
     [Fact]
@@ -33,13 +31,13 @@ public sealed class WatchdogThreadTests
             // builds it: one with the kernel's default slack, which the watchdog would otherwise keep.
             LinuxNativeTests.OnNewThread(() =>
             {
-                Assert.Equal(0, Prctl(PrSetTimerSlack, DefaultSlackNs, 0, 0, 0));
+                Assert.Equal(0, LinuxNativeTests.SetTimerSlack(DefaultSlackNs));
                 pilot = new TestPilot(DriveClock.RealTime, name: name);
                 return true;
             });
 
             int tid = 0;
-            Assert.True(SpinWait.SpinUntil(() => (tid = FindThread(comm)) != 0, TimeSpan.FromSeconds(10)), $"no thread '{comm}'");
+            Assert.True(SpinWait.SpinUntil(() => (tid = KernelView.ThreadNamed(comm)) != 0, TimeSpan.FromSeconds(10)), $"no thread '{comm}'");
             string text;
             try
             {
@@ -82,27 +80,4 @@ public sealed class WatchdogThreadTests
         stopped.Start();
         Assert.False(stopped.IsStarted);
     }
-
-    private static int FindThread(string comm)
-    {
-        foreach (string dir in Directory.EnumerateDirectories("/proc/self/task"))
-        {
-            try
-            {
-                if (File.ReadAllText(Path.Combine(dir, "comm")).TrimEnd('\n') == comm)
-                {
-                    return int.Parse(Path.GetFileName(dir), CultureInfo.InvariantCulture);
-                }
-            }
-            catch (IOException)
-            {
-                // the thread ended meanwhile
-            }
-        }
-
-        return 0;
-    }
-
-    [DllImport("libc", EntryPoint = "prctl")]
-    private static extern int Prctl(int option, nuint arg2, nuint arg3, nuint arg4, nuint arg5);
 }

@@ -103,6 +103,27 @@ internal static class KernelView
         Assert.True(blocks <= 5, $"{what}: blocked {blocks} times in about 100 ms");
     }
 
+    /// <summary>The id of this process's thread whose name in /proc (its first 15 bytes) is <paramref name="comm"/>; 0 if none.</summary>
+    public static int ThreadNamed(string comm)
+    {
+        foreach (string dir in Directory.EnumerateDirectories("/proc/self/task"))
+        {
+            try
+            {
+                if (File.ReadAllText(Path.Combine(dir, "comm")).TrimEnd('\n') == comm)
+                {
+                    return int.Parse(Path.GetFileName(dir), CultureInfo.InvariantCulture);
+                }
+            }
+            catch (IOException)
+            {
+                // the thread ended meanwhile
+            }
+        }
+
+        return 0;
+    }
+
     /// <summary>How long thread <paramref name="tid"/> has run on a CPU so far, ns (0 once it has ended).</summary>
     public static long CpuNs(int tid)
     {

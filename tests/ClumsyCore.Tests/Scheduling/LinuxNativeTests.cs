@@ -10,6 +10,9 @@ public sealed class LinuxNativeTests
     /// <summary>prctl's PR_GET_TIMERSLACK: returns the calling thread's timer slack, ns.</summary>
     private const int PrGetTimerSlack = 30;
 
+    /// <summary>prctl PR_SET_TIMERSLACK.</summary>
+    private const int PrSetTimerSlack = 29;
+
     /// <summary>errno EAGAIN: the futex word did not hold the value expected.</summary>
     private const int EAgain = 11;
 
@@ -183,6 +186,9 @@ public sealed class LinuxNativeTests
 
     /// <summary>The calling thread's timer slack, ns.</summary>
     internal static int GetTimerSlack() => Prctl(PrGetTimerSlack, 0, 0, 0, 0);
+
+    /// <summary>Sets the calling thread's timer slack, ns; returns 0 on success.</summary>
+    internal static int SetTimerSlack(int ns) => Prctl(PrSetTimerSlack, (nuint)ns, 0, 0, 0);
 
     /// <summary>Runs <paramref name="body"/> on a thread of its own (whose priority it may change) and returns what it returned.</summary>
     internal static T OnNewThread<T>(Func<T> body)
